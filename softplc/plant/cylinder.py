@@ -22,7 +22,10 @@ The friction model is the parameter FRICTION_MODEL (docs/plant.md "Friction mode
   (+ sigma2*v in the viscous term) on the added mass M + sigma2*T.
 
 The valve is the parameter VALVE_MODEL (`valve_flows_scfm`, docs/plant.md "Valve models"):
-the MPYE-5 (default) or the pair of 3/2 proportional valves; both read the lagged command SPOOL.
+the MPYE-5 (default) or the pair of 3/2 proportional valves, both reading the lagged command
+SPOOL, or seed 001's solenoid valves (`valve_solenoid`), reading their openings from the state
+and advancing their coils and armatures after the step (their coil commands are state slots the
+rig module writes; u_volts and SPOOL are unused).
 
 It returns ok = False, leaving `state` untouched, when the new state (or the force) is not finite.
 """
@@ -34,6 +37,7 @@ import math
 from softplc.core.numeric import jitable
 from softplc.plant.valve import chamber_flows_scfm
 from softplc.plant.valve_pair import pair_flows_scfm
+from softplc.plant.valve_solenoid import solenoid_advance, solenoid_flows_scfm
 from softplc.plant.vectors import (
     A1,
     A2,
@@ -71,6 +75,7 @@ from softplc.plant.vectors import (
     V_STRIBECK,
     VALVE_MODEL,
     VALVE_MPYE5,
+    VALVE_PAIR_3_2,
     VISCOUS,
     VX1,
     VX2,
@@ -162,12 +167,15 @@ def lugre_update(z: float, film: float, dx: float, f_sum: float, h_s: float, p):
 
 
 @jitable
-def valve_flows_scfm(p1: float, p2: float, spool_v: float, p) -> tuple:
-    """(Q1, Q2): flows into chambers 1 and 2 (SCFM) from the composition's valve model: the
-    MPYE-5 (`valve.chamber_flows_scfm`, default) or the 3/2 pair (`valve_pair.pair_flows_scfm`)."""
+def valve_flows_scfm(state, p) -> tuple:
+    """(Q1, Q2): flows into chambers 1 and 2 (SCFM) at `state` from the composition's valve
+    model: the MPYE-5 (`valve.chamber_flows_scfm`, default), the 3/2 pair
+    (`valve_pair.pair_flows_scfm`) or the solenoids (`valve_solenoid.solenoid_flows_scfm`)."""
     if p[VALVE_MODEL] == VALVE_MPYE5:
-        return chamber_flows_scfm(p1, p2, spool_v, p)
-    return pair_flows_scfm(p1, p2, spool_v, p)
+        return chamber_flows_scfm(state[P1], state[P2], state[SPOOL], p)
+    if p[VALVE_MODEL] == VALVE_PAIR_3_2:
+        return pair_flows_scfm(state[P1], state[P2], state[SPOOL], p)
+    return solenoid_flows_scfm(state[P1], state[P2], state, p)
 
 
 @jitable
@@ -179,10 +187,13 @@ def euler_step(state, p, u_volts: float, h_s: float):
     x, dx, p1, p2, spool = state[X], state[DX], state[P1], state[P2], state[SPOOL]
     # the valve branch written out here, not through `valve_flows_scfm`: the extra call level
     # cost the default path 15 % (bench_cosim, one call: 200 -> 233 ns/step); this form does not
-    if p[VALVE_MODEL] == VALVE_MPYE5:
+    valve = p[VALVE_MODEL]
+    if valve == VALVE_MPYE5:
         q1, q2 = chamber_flows_scfm(p1, p2, spool, p)
-    else:
+    elif valve == VALVE_PAIR_3_2:
         q1, q2 = pair_flows_scfm(p1, p2, spool, p)
+    else:
+        q1, q2 = solenoid_flows_scfm(p1, p2, state, p)
     rt = p[R_GAS] * p[TEMP]
     m1, m2 = q1 / p[SCFM_PER_MASS], q2 / p[SCFM_PER_MASS]
     dp1 = p[KAPPA] * (rt * m1 - p1 * p[A1] * dx) / (p[A1] * x + p[VX1])
@@ -198,11 +209,9 @@ def euler_step(state, p, u_volts: float, h_s: float):
     spool_new = spool + (u_volts - spool) / p[TAU_SPOOL] * h_s
     # floors written as comparisons (not max) so a NaN is kept and caught below
     p1_new = p1 + dp1 * h_s
-    if p1_new < 0.0:
-        p1_new = 0.0
+    p1_new = max(p1_new, 0.0)
     p2_new = p2 + dp2 * h_s
-    if p2_new < 0.0:
-        p2_new = 0.0
+    p2_new = max(p2_new, 0.0)
     x_new = x + dx * h_s + 0.5 * d2x * h_s * h_s
     dx_new = dx + d2x * h_s
     if x_new < 0.0:
@@ -218,4 +227,6 @@ def euler_step(state, p, u_volts: float, h_s: float):
         x_new, dx_new, p1_new, p2_new, spool_new)
     if model == FRICTION_LUGRE:
         state[Z_BRISTLE], state[FILM] = z_new, film_new
+    if valve != VALVE_MPYE5 and valve != VALVE_PAIR_3_2:
+        solenoid_advance(state, p, h_s)
     return True, q1, q2

@@ -12,6 +12,10 @@ The 3/2 valve pair (docs/plant.md "Valve models") passes no air at u = 0 (both v
 centre, inside their dead zone), so any balanced pair of pressures is a rest state; we take the
 vented one: the chamber that does not carry the weight at atmosphere, the other at atmosphere plus
 the weight over its area (both at atmosphere for a horizontal payload), spool 0.
+
+Seed 001's solenoid valves rest in Table 1's stop state, both fill valves open: each chamber at
+its regulator's pressure. The regulators are set for the force balance (seed 001: 207/227 kPa
+and so on); what they leave over is held by friction, as on the real rig.
 """
 
 from __future__ import annotations
@@ -27,9 +31,12 @@ from softplc.plant.vectors import (
     GRAV_EFFECTIVE,
     MASS,
     P_ATM,
+    SOL_REG_BLIND,
+    SOL_REG_ROD,
     SPOOL_LIMIT,
     VALVE_MODEL,
     VALVE_MPYE5,
+    VALVE_SOLENOID,
     pack_params,
 )
 
@@ -54,6 +61,8 @@ def _force_at_spool_lb(spool_v: float, p) -> float:
 def rest_state(params: PlantParams) -> RestState:
     """The balanced, flow-free rest state (independent of x0); ValueError if none exists."""
     p = pack_params(params, params.stroke_in)
+    if p[VALVE_MODEL] == VALVE_SOLENOID:
+        return RestState(p[SOL_REG_BLIND], p[SOL_REG_ROD], 0.0)
     if p[VALVE_MODEL] != VALVE_MPYE5:
         return _vented_rest_state(p)
     lo, hi = -p[SPOOL_LIMIT], p[SPOOL_LIMIT]

@@ -18,11 +18,14 @@ from softplc.core.errors import SoftPLCError
 from softplc.plant.equilibrium import rest_state
 from softplc.plant.params import PlantParams
 from softplc.plant.stepping import PY_KERNEL, numba_kernel
+from softplc.plant.valve_solenoid import solenoid_rest
 from softplc.plant.vectors import (
     DX,
     FILM,
     P1,
     P2,
+    SOL_COIL,
+    SOL_OPEN,
     SPOOL,
     STATE_SIZE,
     Z_BRISTLE,
@@ -76,7 +79,8 @@ class PneumaticPlant:
         """Put the cylinder at rest at x0_in in perfect pressure balance (see `equilibrium`).
 
         The spool starts at the balance position (no flow at all) unless `spool_v` is given.
-        Time restarts at 0 and any fault is cleared; the LuGre bristles and film start at 0.
+        Time restarts at 0 and any fault is cleared; the LuGre bristles and film start at 0;
+        solenoid valves start settled in the stop state (both fills on, exhaust off).
         """
         if not 0.0 <= x0_in <= self.stop_in:
             raise ValueError(f"x0_in = {x0_in} is outside the stroke [0, {self.stop_in}] in")
@@ -84,6 +88,8 @@ class PneumaticPlant:
         spool = rest.balance_spool_v if spool_v is None else float(spool_v)
         self._state[:] = 0.0
         self._state[:5] = (x0_in, 0.0, rest.p1_psia, rest.p2_psia, spool)
+        if self.params.valve_model == "solenoid_fill_exhaust":  # Table 1's stop: both fills open
+            solenoid_rest(self._state, 1.0, 1.0, 0.0)
         self._steps = 0
         self._fault = None
 
@@ -100,6 +106,20 @@ class PneumaticPlant:
         if not 0.0 <= x <= self.stop_in or p1 < 0.0 or p2 < 0.0:
             raise ValueError("x must lie in the stroke and pressures must be >= 0")
         self._state[: len(values)] = values
+
+    def set_coils(self, fill_blind: bool, fill_rod: bool, exhaust: bool) -> None:
+        """The solenoid valves' coil commands from now on (valve model solenoid_fill_exhaust)."""
+        self._state[SOL_COIL:SOL_COIL + 3] = (float(fill_blind), float(fill_rod), float(exhaust))
+
+    @property
+    def coils(self) -> tuple[bool, bool, bool]:
+        """The coil commands (fill blind, fill rod, exhaust)."""
+        return tuple(bool(c) for c in self._state[SOL_COIL:SOL_COIL + 3])
+
+    @property
+    def valve_openings(self) -> tuple[float, float, float]:
+        """The solenoid valves' flow openings (0..1): fill blind, fill rod, exhaust."""
+        return tuple(float(y) for y in self._state[SOL_OPEN:SOL_OPEN + 3])
 
     def advance(self, u_volts: float, n_steps: int = 1) -> None:
         """Run n_steps plant steps (n_steps*dt_s seconds) under the constant valve command u_volts."""
@@ -190,7 +210,7 @@ class PneumaticPlant:
     def flows_scfm(self) -> tuple[float, float]:
         """(Q1, Q2): flows into chambers 1 and 2 at the current state (SCFM, 6.3 factor applied)."""
         s = self._state
-        q1, q2 = self._kernel.valve_flows_scfm(s[P1], s[P2], s[SPOOL], self._p)
+        q1, q2 = self._kernel.valve_flows_scfm(s, self._p)
         return float(q1), float(q2)
 
     @property

@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from softplc.core.errors import (
     ErrorCollector,
@@ -110,6 +111,22 @@ class PlantParams:
     pair_dead_zone_high_v: float = 0.0  # pair: u_m
     pair_supply_gain_m2_v: float = 0.0  # pair: K_V1 (building pressure)
     pair_exhaust_gain_m2_v: float = 0.0  # pair: K_V2 (exhausting pressure)
+    sol_regulator_blind_psia: float = 0.0  # solenoids: regulator behind the blind-end fill valve
+    sol_regulator_rod_psia: float = 0.0  # solenoids: regulator behind the rod-end fill valve
+    sol_fill_area_mm2: float = 0.0  # solenoids: effective flow area of one fill valve
+    sol_exhaust_area_mm2: float = 0.0  # solenoids: effective flow area of the exhaust valve
+    sol_coil_tau_s: float = 0.0  # solenoids: coil L/R time constant
+    sol_travel_tau_s: float = 0.0  # solenoids: armature travel time constant
+    sol_pull_in: float = 0.0  # solenoids: pull-in current (fraction of the steady current)
+    sol_drop_out: float = 0.0  # solenoids: drop-out current (fraction)
+    # position sensor (docs/plant.md "Sensors"): "encoder" (the axis's, configured there) or
+    # "potentiometer" (a linear potentiometer read by an A/D converter, for rig modules)
+    sensor_model: str = "encoder"
+    pot_range_in: float = 0.0  # potentiometer: travel from 0 to full-scale counts
+    pot_adc_bits: int = 0  # potentiometer: A/D resolution (counts = 2^bits - 1 at full scale)
+    pot_noise_in: float = 0.0  # potentiometer: standard deviation of the reading's noise
+    pot_sample_period_s: float = 0.0  # potentiometer: A/D conversion period
+    pot_seed: int = 0  # potentiometer: noise seed (the same seed, the same noise)
 
     @property
     def weight_acceleration_in_s2(self) -> float:
@@ -182,6 +199,18 @@ def _exponent(v: float) -> str | None:
     return None if 0.0 < v <= 10.0 else "must be > 0 and <= 10"
 
 
+def _fraction(v: float) -> str | None:
+    return None if 0.0 < v < 1.0 else "must be between 0 and 1 (a fraction of the steady coil current)"
+
+
+def _adc_bits(v: float) -> str | None:
+    return None if float(v).is_integer() and 1 <= v <= 24 else "must be a whole number of bits from 1 to 24"
+
+
+def _seed(v: float) -> str | None:
+    return None if float(v).is_integer() and 0 <= v < 2**63 else "must be a whole number >= 0"
+
+
 def _inclination(v: float) -> str | None:
     return None if -90.0 <= v <= 90.0 else "must be from -90 to 90 deg (90: vertical, payload below the rod)"
 
@@ -214,7 +243,7 @@ _SCHEMA: dict[str, dict[str, tuple[str, Check]]] = {
     },
     "payload": {"mass": ("lb*s^2/in", _positive)},
     "friction": {},  # per model: _FRICTION_SCHEMA
-    "valve": {},  # per model: _VALVE_SCHEMA
+    "valve": {},  # per model: _VALVE_SCHEMA (sensor, optional: _SENSOR_SCHEMA)
     "plumbing": {
         "supply_line_loss": ("psi/SCFM^2", _nonnegative),
         "exhaust_line_loss": ("psi/SCFM^2", _nonnegative),
@@ -258,7 +287,29 @@ _VALVE_SCHEMA: dict[str, dict[str, tuple[str, Check]]] = {
         "supply_gain": ("m^2/V", _positive),
         "exhaust_gain": ("m^2/V", _positive),
     },
+    "solenoid_fill_exhaust": {
+        "blind_regulator_pressure": ("psia", _positive),
+        "rod_regulator_pressure": ("psia", _positive),
+        "fill_area": ("mm^2", _positive),
+        "exhaust_area": ("mm^2", _positive),
+        "coil_time_constant": ("s", _positive),
+        "travel_time_constant": ("s", _positive),
+        "pull_in": ("1", _fraction),
+        "drop_out": ("1", _fraction),
+    },
 }
+# sensor model -> its parameters (an optional section: the axis's encoder when absent)
+_SENSOR_SCHEMA: dict[str, dict[str, tuple[str, Check]]] = {
+    "encoder": {},
+    "potentiometer": {
+        "range": ("in", _positive),
+        "adc_bits": ("1", _adc_bits),
+        "noise": ("in", _nonnegative),
+        "sample_period": ("s", _positive),
+        "seed": ("1", _seed),
+    },
+}
+_OPTIONAL_SECTIONS = ("sensor",)
 # sections and parameters only the MPYE-5 model reads (its tubing losses and ISA flow)
 _MPYE5_ONLY = {"plumbing": None, "flow_model": ("isa_constant",)}
 # optional parameters: section -> name -> (unit, check); PlantParams holds their defaults
@@ -342,7 +393,8 @@ def _section_model(body: YMap, section: str, models: dict, default: str,
     return None
 
 
-_MODEL_SECTIONS = {"friction": (_FRICTION_SCHEMA, "sim8"), "valve": (_VALVE_SCHEMA, "mpye5")}
+_MODEL_SECTIONS = {"friction": (_FRICTION_SCHEMA, "sim8"), "valve": (_VALVE_SCHEMA, "mpye5"),
+                   "sensor": (_SENSOR_SCHEMA, "encoder")}
 
 
 def _valve_model(doc: YMap) -> str:
@@ -371,7 +423,9 @@ def _read_sections(doc: YMap, errors: ErrorCollector) -> tuple[dict[str, float],
                                f"{valve_model}", doc.key_loc(section))
             else:
                 schema[section] = {k: v for k, v in schema[section].items() if k not in names}
-    errors.errors.extend(check_keys(doc, (*schema, *_MPYE5_ONLY), "the plant file", required=schema))
+    errors.errors.extend(check_keys(doc, (*schema, *_MPYE5_ONLY, *_OPTIONAL_SECTIONS), "the plant file",
+                                    required=schema))
+    schema.update({section: {} for section in _OPTIONAL_SECTIONS})
     for section, fields in schema.items():
         if section not in doc:
             continue
@@ -430,6 +484,16 @@ def _cross_checks(doc: YMap, n: dict[str, float], errors: ErrorCollector) -> Non
     if friction <= n.keys() and n["friction.coulomb"] > n["friction.stiction"]:  # Stribeck / LuGre: Fc <= Fs
         errors.add("friction.coulomb must not exceed friction.stiction (the Stribeck curve falls "
                        "from the static to the Coulomb force)", loc("friction", "coulomb"))
+    # solenoids: drop-out below pull-in; regulators between atmosphere and supply
+    if {"valve.pull_in", "valve.drop_out"} <= n.keys() and n["valve.drop_out"] >= n["valve.pull_in"]:
+        errors.add(f"valve.drop_out = {n['valve.drop_out']:g} must be below valve.pull_in = "
+                   f"{n['valve.pull_in']:g} (a solenoid releases at a lower current than it pulls in)",
+                   loc("valve", "drop_out"))
+    for reg in ("blind_regulator_pressure", "rod_regulator_pressure"):
+        known = {f"valve.{reg}", "environment.supply_pressure", "environment.atmospheric_pressure"} <= n.keys()
+        if known and not n["environment.atmospheric_pressure"] < n[f"valve.{reg}"] <= n["environment.supply_pressure"]:
+            errors.add(f"valve.{reg} = {n[f'valve.{reg}']:g} psia must lie above atmospheric "
+                       "pressure and at most the supply pressure", loc("valve", reg))
     # the 3/2 pair: signal_min < dead_zone_low <= signal_centre <= dead_zone_high < signal_max
     order = ("signal_min", "dead_zone_low", "signal_centre", "dead_zone_high", "signal_max")
     if all(f"valve.{name}" in n for name in order):
@@ -471,7 +535,8 @@ def _build(n: dict[str, float], s: dict[str, bool], models: dict[str, str]) -> P
         coulomb_lb=n["friction.coulomb"],
         viscous_lb_s_in=n["friction.viscous"],
         stick_velocity_in_s=n["friction.stick_velocity"],
-        spool_tau_s=n["valve.spool_time_constant"],
+        # solenoid valves have no spool: the unused SPOOL state then lags u with 1 s
+        spool_tau_s=n.get("valve.spool_time_constant", 1.0),
         spool_limit_v=valve("spool_limit"),
         cv_min=valve("min_flow_coefficient"),
         supply_to_blind=mpye_path("supply_to_blind"),
@@ -511,6 +576,20 @@ def _build(n: dict[str, float], s: dict[str, bool], models: dict[str, str]) -> P
         pair_dead_zone_high_v=valve("dead_zone_high"),
         pair_supply_gain_m2_v=valve("supply_gain"),
         pair_exhaust_gain_m2_v=valve("exhaust_gain"),
+        sol_regulator_blind_psia=valve("blind_regulator_pressure"),
+        sol_regulator_rod_psia=valve("rod_regulator_pressure"),
+        sol_fill_area_mm2=valve("fill_area"),
+        sol_exhaust_area_mm2=valve("exhaust_area"),
+        sol_coil_tau_s=valve("coil_time_constant"),
+        sol_travel_tau_s=valve("travel_time_constant"),
+        sol_pull_in=valve("pull_in"),
+        sol_drop_out=valve("drop_out"),
+        sensor_model=models["sensor"],
+        pot_range_in=n.get("sensor.range", 0.0),
+        pot_adc_bits=int(n.get("sensor.adc_bits", 0)),
+        pot_noise_in=n.get("sensor.noise", 0.0),
+        pot_sample_period_s=n.get("sensor.sample_period", 0.0),
+        pot_seed=int(n.get("sensor.seed", 0)),
     )
 
 

@@ -33,11 +33,11 @@ from softplc.core.numeric import jitable
 from softplc.plant.vectors import (
     FLOW_FACTOR,
     KAPPA,
+    ORIFICE_CHOKED,
+    ORIFICE_CRITICAL,
     P_ATM,
     P_SUPPLY,
     PAIR_CENTRE,
-    PAIR_CHOKED,
-    PAIR_CRITICAL,
     PAIR_DEAD_HI,
     PAIR_DEAD_LO,
     PAIR_GAIN_EXHAUST,
@@ -57,8 +57,8 @@ def orifice_mass_flow(p_up: float, p_dn: float, area_in2: float, p) -> float:
         return 0.0
     k = p[KAPPA]
     r = p_dn / p_up
-    if r <= p[PAIR_CRITICAL]:
-        gamma = p[PAIR_CHOKED]
+    if r <= p[ORIFICE_CRITICAL]:
+        gamma = p[ORIFICE_CHOKED]
     else:
         gamma = math.sqrt(2.0 / (k - 1.0) * (r ** (2.0 / k) - r ** ((k + 1.0) / k)))
     return gamma * p_up * math.sqrt(k / (p[R_GAS] * p[TEMP])) * area_in2

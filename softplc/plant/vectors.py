@@ -16,15 +16,22 @@ X, DX, P1, P2, SPOOL = range(5)  # in, in/s, psia, psia, V (spool in volts of st
 # LuGre friction (appended; 0 and unused for the other models): bristle deflection z (in) and the
 # dimensionless lubricant film thickness h (seed 002 eqs 11, 13). Both are 0 in the rest state.
 Z_BRISTLE, FILM = 5, 6
-STATE_SIZE = 7
+# Solenoid valves (valve model solenoid_fill_exhaust, seed 001; 0 and unused otherwise), three
+# slots each, valve j = SOL_FILL_BLIND, SOL_FILL_ROD, SOL_EXHAUST: the coil command (0/1, an input
+# the rig module writes), the coil current (fraction of its steady value), the armature (1 pulled
+# in, 0 released) and the flow opening (0..1).
+SOL_FILL_BLIND, SOL_FILL_ROD, SOL_EXHAUST = 0, 1, 2
+SOL_COIL, SOL_CURRENT, SOL_ARMATURE, SOL_OPEN = 7, 10, 13, 16
+STATE_SIZE = 19
 
 # ---- friction models (the FRICTION_MODEL parameter) ----
 FRICTION_SIM8, FRICTION_STRIBECK, FRICTION_LUGRE = 0.0, 1.0, 2.0
 FRICTION_MODELS = {"sim8": FRICTION_SIM8, "stribeck": FRICTION_STRIBECK, "lugre": FRICTION_LUGRE}
 
 # ---- valve models (the VALVE_MODEL parameter) ----
-VALVE_MPYE5, VALVE_PAIR_3_2 = 0.0, 1.0
-VALVE_MODELS = {"mpye5": VALVE_MPYE5, "proportional_3_2_pair": VALVE_PAIR_3_2}
+VALVE_MPYE5, VALVE_PAIR_3_2, VALVE_SOLENOID = 0.0, 1.0, 2.0
+VALVE_MODELS = {"mpye5": VALVE_MPYE5, "proportional_3_2_pair": VALVE_PAIR_3_2,
+                "solenoid_fill_exhaust": VALVE_SOLENOID}
 
 # ---- parameter vector ----
 (
@@ -53,11 +60,17 @@ VALVE_MODELS = {"mpye5": VALVE_MPYE5, "proportional_3_2_pair": VALVE_PAIR_3_2}
     PAIR_U_MIN, PAIR_U_MAX,    # 3/2 pair: the valve signal range u1, u2 are clamped to (V)
     PAIR_DEAD_LO, PAIR_DEAD_HI,  # 3/2 pair: u_n, u_m, the dead zone (V)
     PAIR_GAIN_SUPPLY, PAIR_GAIN_EXHAUST,  # 3/2 pair: K_V1, K_V2 (in^2/V, eq 1)
-    PAIR_CRITICAL, PAIR_CHOKED,  # 3/2 pair: critical pressure ratio, choked flow factor (eqs 2-3)
+    ORIFICE_CRITICAL, ORIFICE_CHOKED,  # 3/2 pair, solenoids: critical pressure ratio, choked flow factor (seed 002 eqs 2-3)
+    # solenoid valves (appended; docs/plant.md "Valve models"); unused slots are 0
+    SOL_REG_BLIND, SOL_REG_ROD,  # regulator pressures behind the blind- and rod-end fill valves (psia)
+    SOL_FILL_AREA, SOL_EXHAUST_AREA,  # effective flow areas of a fill valve and the exhaust valve (in^2)
+    SOL_TAU_COIL, SOL_TAU_TRAVEL,  # coil current and armature travel time constants (s)
+    SOL_PULL_IN, SOL_DROP_OUT,  # armature pull-in and drop-out current (fractions of steady current)
     PARAM_SIZE,
-) = range(66)
+) = range(74)
 
 IN2_PER_M2 = 1.0 / 0.0254 ** 2
+MM2_PER_IN2 = 25.4 ** 2
 
 
 def pack_params(p: PlantParams, stop_in: float) -> np.ndarray:
@@ -95,12 +108,19 @@ def pack_params(p: PlantParams, stop_in: float) -> np.ndarray:
     v[VALVE_MODEL] = VALVE_MODELS[p.valve_model]
     v[GRAV_EFFECTIVE] = p.weight_acceleration_in_s2
     if p.valve_model == "proportional_3_2_pair":
-        k = p.specific_heat_ratio
         v[PAIR_CENTRE], v[PAIR_U_MIN], v[PAIR_U_MAX] = (
             p.pair_centre_v, p.pair_signal_min_v, p.pair_signal_max_v)
         v[PAIR_DEAD_LO], v[PAIR_DEAD_HI] = p.pair_dead_zone_low_v, p.pair_dead_zone_high_v
         v[PAIR_GAIN_SUPPLY] = p.pair_supply_gain_m2_v * IN2_PER_M2
         v[PAIR_GAIN_EXHAUST] = p.pair_exhaust_gain_m2_v * IN2_PER_M2
-        v[PAIR_CRITICAL] = (2.0 / (k + 1.0)) ** (k / (k - 1.0))
-        v[PAIR_CHOKED] = (2.0 / (k + 1.0)) ** ((k + 1.0) / (2.0 * (k - 1.0)))
+    if p.valve_model != "mpye5":
+        k = p.specific_heat_ratio
+        v[ORIFICE_CRITICAL] = (2.0 / (k + 1.0)) ** (k / (k - 1.0))
+        v[ORIFICE_CHOKED] = (2.0 / (k + 1.0)) ** ((k + 1.0) / (2.0 * (k - 1.0)))
+    if p.valve_model == "solenoid_fill_exhaust":
+        v[SOL_REG_BLIND], v[SOL_REG_ROD] = p.sol_regulator_blind_psia, p.sol_regulator_rod_psia
+        v[SOL_FILL_AREA] = p.sol_fill_area_mm2 / MM2_PER_IN2
+        v[SOL_EXHAUST_AREA] = p.sol_exhaust_area_mm2 / MM2_PER_IN2
+        v[SOL_TAU_COIL], v[SOL_TAU_TRAVEL] = p.sol_coil_tau_s, p.sol_travel_tau_s
+        v[SOL_PULL_IN], v[SOL_DROP_OUT] = p.sol_pull_in, p.sol_drop_out
     return v

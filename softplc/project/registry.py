@@ -30,7 +30,7 @@ from softplc.core.module import Module
 from softplc.core.yaml_source import YMap
 
 #: add-on modules shipped with softplc, imported on demand (python-can's BACKENDS, as data)
-BUILTIN_ADDONS = ("softplc.motion.addon", "softplc.drive.addon")
+BUILTIN_ADDONS = ("softplc.motion.addon", "softplc.drive.addon", "softplc.rig.addon")
 ENTRY_POINT_GROUP = "softplc.addons"
 
 T = TypeVar("T")

@@ -19,11 +19,15 @@ from softplc.plant.valve_pair import valve_mass_flow
 from softplc.plant.vectors import (
     GRAV,
     GRAV_EFFECTIVE,
-    PAIR_CHOKED,
-    PAIR_CRITICAL,
+    ORIFICE_CHOKED,
+    ORIFICE_CRITICAL,
+    P1,
+    P2,
     PAIR_GAIN_EXHAUST,
     PAIR_GAIN_SUPPLY,
     SCFM_PER_MASS,
+    SPOOL,
+    STATE_SIZE,
     VALVE_MODEL,
     VALVE_MPYE5,
     VALVE_PAIR_3_2,
@@ -85,8 +89,8 @@ def test_the_seed002_rig_loads_with_the_papers_numbers(rig):
     v = pack_params(rig, rig.stroke_in)
     assert v[PAIR_GAIN_SUPPLY] * M2_PER_IN2 == pytest.approx(5e-7, rel=1e-12)
     assert v[PAIR_GAIN_EXHAUST] * M2_PER_IN2 == pytest.approx(6e-7, rel=1e-12)
-    assert v[PAIR_CRITICAL] == pytest.approx(0.5283, abs=1e-4)  # eq 2's ratio
-    assert v[PAIR_CHOKED] == pytest.approx(0.58, abs=2e-3)  # eq 2's 0.58
+    assert v[ORIFICE_CRITICAL] == pytest.approx(0.5283, abs=1e-4)  # eq 2's ratio
+    assert v[ORIFICE_CHOKED] == pytest.approx(0.58, abs=2e-3)  # eq 2's 0.58
 
 
 def test_a_variant_of_the_seed002_rig_states_only_what_differs(tmp_path, rig):
@@ -124,7 +128,7 @@ def test_exhausting_flow_is_eq1_with_eq3(rig, p_chamber_bar, u_valve):
 
 def test_flow_is_continuous_at_the_critical_ratio_and_reverses_past_the_supply(rig):
     v = pack_params(rig, rig.stroke_in)
-    pc = v[PAIR_CRITICAL] * rig.p_supply_psia
+    pc = v[ORIFICE_CRITICAL] * rig.p_supply_psia
     below, above = valve_mass_flow(pc * (1 - 1e-9), 4.0, v), valve_mass_flow(pc * (1 + 1e-9), 4.0, v)
     assert above == pytest.approx(below, rel=1e-7)
     assert valve_mass_flow(rig.p_supply_psia, 4.0, v) == 0.0
@@ -140,7 +144,9 @@ def test_u_maps_to_u1_above_and_u2_below_the_centre(rig, u):
     q1, q2 = PY_KERNEL.pair_flows_scfm(40.0, 50.0, u, v)
     assert q1 == valve_mass_flow(40.0, 2.5 + u, v) * v[SCFM_PER_MASS]
     assert q2 == valve_mass_flow(50.0, 2.5 - u, v) * v[SCFM_PER_MASS]
-    assert PY_KERNEL.valve_flows_scfm(40.0, 50.0, u, v) == (q1, q2)
+    state = np.zeros(STATE_SIZE)
+    state[P1], state[P2], state[SPOOL] = 40.0, 50.0, u
+    assert PY_KERNEL.valve_flows_scfm(state, v) == (q1, q2)
 
 
 def test_the_dead_zone_passes_no_flow(rig):

@@ -1,0 +1,1 @@
+"""Rigs on digital I/O: PWM output modules and cylinders on solenoid valves (seed 001)."""
