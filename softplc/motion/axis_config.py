@@ -14,8 +14,9 @@ See docs/project-format.md for every key.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, fields
-from typing import Any, Callable
+from typing import Any
 
 from softplc.core.errors import ErrorCollector, SourceErrors, brief
 from softplc.core.tags import is_name
@@ -153,9 +154,10 @@ def parse_axes(section: Any, errors: ErrorCollector, where) -> list[AxisConfig]:
 
 def build_module(axes: list[AxisConfig], plant_path, use_numba: bool | None = None) -> M02AE:
     """The M02AE with one simulated axis per config, all driving the plant of `plant_path`
-    (None: the built-in Festo DNG-50-200 / MPYE-5 file); an axis with a backend key
-    (`AXIS_BACKENDS`) is built by its backend. Raises SourceErrors."""
-    params = load_plant_params(plant_path or DEFAULT_PARAMS_PATH)
+    (None: the built-in Festo DNG-50-200 / MPYE-5 file), or `plant_path` itself when it is
+    already `PlantParams` (a variant made with `dataclasses.replace`, e.g. by an experiment); an
+    axis with a backend key (`AXIS_BACKENDS`) is built by its backend. Raises SourceErrors."""
+    params = plant_path if isinstance(plant_path, PlantParams) else load_plant_params(plant_path or DEFAULT_PARAMS_PATH)
     errors = ErrorCollector()
     built = []
     for cfg in axes:

@@ -32,11 +32,8 @@ any --jobs): see `RESULT_KEYS` and `run_one`. Traces: DIR/traces/<controller>_<t
 
 from __future__ import annotations
 
-import json
 import math
-import multiprocessing
 import os
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,7 +41,7 @@ from typing import IO
 
 import numpy as np
 
-from softplc.apps.experiments import metrics
+from softplc.apps.experiments import common, metrics
 from softplc.apps.experiments.chapter7_protocol import (
     CONTROLLERS,
     CYCLES,
@@ -64,10 +61,8 @@ from softplc.core.errors import SoftPLCError
 from softplc.core.resources import shipped
 from softplc.motion import profiles
 from softplc.motion.addon import setup_of
-from softplc.motion.axis import AxisConfig, ServoAxis
 from softplc.motion.axis_vectors import STOP_HITS, TRACE_COLUMNS
 from softplc.motion.trace import rms_errors, write_csv
-from softplc.plant.params import DEFAULT_PARAMS_PATH, load_plant_params
 from softplc.project.controller import build
 from softplc.project.spec import load_project
 
@@ -273,24 +268,6 @@ def reversals(trace: np.ndarray, span: np.ndarray, column: str = "dx") -> int:
     return int(np.count_nonzero(s[1:] != s[:-1]))
 
 
-def _stats(values) -> dict:
-    a = np.asarray(values, dtype=float)
-    if not len(a):
-        return {"mean": None, "std": None, "n": 0, "min": None, "max": None}
-    return {"mean": float(a.mean()), "std": float(a.std()), "n": len(a), "min": float(a.min()), "max": float(a.max())}
-
-
-def _histogram(values, bin_us: int = SCAN_BIN_US) -> list[list[int]]:
-    """[[bin start µs, count], ...] for the non-empty bins."""
-    a = np.floor(np.asarray(values, dtype=float) / bin_us).astype(np.int64)
-    bins, counts = np.unique(a, return_counts=True)
-    return [[int(b) * bin_us, int(n)] for b, n in zip(bins, counts)]
-
-
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
-
-
 def _optional_tag(ctl, name: str) -> bool | None:
     try:
         return bool(ctl.read(name, program=PROGRAM))
@@ -330,11 +307,11 @@ def run_one(job: Job) -> tuple[dict, np.ndarray | None, float]:
         "controller": job.controller,
         "trajectory": job.trajectory,
         "param": float(job.param),
-        "rms_position_in": _finite(rms_x),
-        "rms_velocity_in_s": _finite(rms_v),
+        "rms_position_in": common.finite(rms_x),
+        "rms_velocity_in_s": common.finite(rms_v),
         "stick_slip": bool(ss.detected),
         "hard_stop_hits": int(ax.S[STOP_HITS]),
-        "scan_us": _stats(task.log_elapsed_us),
+        "scan_us": common.stats(task.log_elapsed_us),
         # -- additions --
         "project": job.project,
         "cycles": cycles,
@@ -351,41 +328,18 @@ def run_one(job: Job) -> tuple[dict, np.ndarray | None, float]:
         "stick_window_s": round(ss.window_s, 6),
         "rest_fraction": round(ss.rest_fraction, 6),
         "stick_event_leg_phases": list(ss.leg_phases),
-        "max_abs_position_in": _finite(float(np.max(np.abs(rows[:, COL["x_com"]] - rows[:, COL["x"]])))) if len(rows) else None,
-        "mean_lead_in": _finite(float(lead.mean())) if len(lead) else None,
+        "max_abs_position_in": common.finite(float(np.max(np.abs(rows[:, COL["x_com"]] - rows[:, COL["x"]])))) if len(rows) else None,
+        "mean_lead_in": common.finite(float(lead.mean())) if len(lead) else None,
         "velocity_reversals": reversals(trace, span),
         "command_reversals": reversals(trace, span, "dx_com"),
-        "scan_exec_us": _stats(task.log_exec_us),
-        "scan_hist_us": _histogram(task.log_elapsed_us),
+        "scan_exec_us": common.stats(task.log_exec_us),
+        "scan_hist_us": common.histogram(task.log_elapsed_us, SCAN_BIN_US),
         "trace": f"traces/{name}",
     }
     return result, (trace if job.keep_trace else None), time.perf_counter() - wall0
 
 
 # ---- the suite ------------------------------------------------------------------------------------
-class Progress:
-    """A plain-text progress bar on a stream: redrawn in place on a terminal, one line per step otherwise."""
-
-    def __init__(self, total: int, stream: IO[str] | None, width: int = 30):
-        self.total, self.stream, self.width = total, stream, width
-        self.done = 0
-        self.t0 = time.perf_counter()
-        self.tty = bool(stream is not None and getattr(stream, "isatty", lambda: False)())
-
-    def step(self, label: str) -> None:
-        self.done += 1
-        if self.stream is None:
-            return
-        filled = round(self.width * self.done / self.total) if self.total else self.width
-        bar = "#" * filled + "." * (self.width - filled)
-        line = f"chapter7 [{bar}] {self.done}/{self.total} {time.perf_counter() - self.t0:5.1f} s  {label}"
-        if self.tty:
-            self.stream.write("\r" + line.ljust(100)[:100] + ("\n" if self.done == self.total else ""))
-        else:
-            self.stream.write(line + "\n")
-        self.stream.flush()
-
-
 def sort_key(order: list[str]):
     def key(row: dict) -> tuple:
         return (order.index(row["controller"]), TRAJECTORIES.index(row["trajectory"]), row["param"])
@@ -395,14 +349,6 @@ def sort_key(order: list[str]):
 def representative(trajectories: list[str], params: dict[str, tuple[float, ...]]) -> list[tuple[str, float]]:
     """(trajectory, param) of the runs the report plots, among those run (`REPRESENTATIVE`)."""
     return [(t, p) for t, p, _ in REPRESENTATIVE if t in trajectories and p in params.get(t, ())]
-
-
-def _warm_up() -> None:
-    """Load the numba kernel (from its on-disk cache) once, so forked workers inherit it."""
-    try:
-        ServoAxis(AxisConfig("Warm"), load_plant_params(DEFAULT_PARAMS_PATH)).advance(1_000_000)
-    except (OSError, ValueError, SoftPLCError):  # only an optimisation: the workers load it themselves
-        return
 
 
 def run_chapter7(out_dir: str | Path, controllers: str | list[ControllerSpec] | None = None,
@@ -424,9 +370,7 @@ def run_chapter7(out_dir: str | Path, controllers: str | list[ControllerSpec] | 
         params = parse_params(";".join(f"{t}={','.join(repr(float(v)) for v in vs)}" for t, vs in params.items()), trajs)
     else:
         params = parse_params(params, trajs)
-    jobs = (os.cpu_count() or 1) if jobs is None else jobs
-    if jobs < 1:
-        raise SoftPLCError("softplc: --jobs must be >= 1")
+    jobs = common.worker_count(jobs)
     plant = str(plant) if plant is not None else None
     check_inputs(ctrls, plant)
 
@@ -437,7 +381,7 @@ def run_chapter7(out_dir: str | Path, controllers: str | list[ControllerSpec] | 
     work = [Job(c.name, c.project, t, float(p), plant, str(traces_dir), (t, p) in keep)
             for c in ctrls for t in trajs for p in params[t]]
     work.sort(key=lambda j: -j.expected_s())  # longest first: the pool stays busy to the end
-    bar = Progress(len(work), sys.stderr if progress == "stderr" else progress)
+    bar = common.Progress(len(work), common.progress_stream(progress))
     results, traces, host_s = [], {}, {}
     wall0 = time.perf_counter()
 
@@ -450,30 +394,18 @@ def run_chapter7(out_dir: str | Path, controllers: str | list[ControllerSpec] | 
             traces[key] = trace
         bar.step(f"{row['controller']} {row['trajectory']} {param_text(row['param'])} ({seconds:.2f} s)")
 
-    n_proc = min(jobs, len(work))
     order = [c.name for c in ctrls]
-    meta = {"command": command, "jobs": n_proc, "plant": plant, "controllers": ctrls, "host_s": host_s}
+    meta = {"command": command, "jobs": min(jobs, len(work)), "plant": plant, "controllers": ctrls, "host_s": host_s}
 
     def finish(mapper) -> None:
         meta["wall_s"] = time.perf_counter() - wall0
         results.sort(key=sort_key(order))
         meta["simulated_s"] = sum(r["t_start_s"] + r["span_s"] + MARGIN_S for r in results)
-        (out / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+        common.write_results(out / "results.json", results)
         if report:
             from softplc.apps.experiments.chapter7_report import write_report
 
             write_report(results, traces, out, meta, mapper)
 
-    if n_proc <= 1:
-        for job in work:
-            collect(run_one(job))
-        finish(map)
-    else:
-        _warm_up()
-        methods = multiprocessing.get_all_start_methods()
-        ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
-        with ctx.Pool(n_proc) as pool:
-            for item in pool.imap_unordered(run_one, work, chunksize=1):
-                collect(item)
-            finish(lambda fn, tasks: pool.map(fn, tasks, chunksize=1))
+    common.run_jobs(work, run_one, jobs, collect, finish)
     return results

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from softplc.apps.experiments import metrics
+from softplc.apps.experiments import common, metrics
 from softplc.apps.experiments.chapter7_protocol import (
     CYCLES,
     LEG_FRACTION,
@@ -86,19 +86,10 @@ def pooled_scans(rows: list[dict]) -> dict:
 
 
 # ---- figures ----------------------------------------------------------------------------------
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_rms(results: list[dict], path: Path, key: str, ylabel: str, title: str) -> None:
     """RMS error against speed or period, one line per controller, one panel per trajectory;
     hollow markers where stick-slip was detected (Fig 76 leaves those speeds out)."""
-    plt = _plt()
+    plt = common.plt()
     trajs = _order(results, "trajectory")
     ctrls = _order(results, "controller")
     fig, axs = plt.subplots(1, len(trajs), figsize=(4.6 * len(trajs), 3.8), squeeze=False)
@@ -126,7 +117,7 @@ def plot_rms(results: list[dict], path: Path, key: str, ylabel: str, title: str)
 
 def plot_scan_distribution(results: list[dict], path: Path) -> None:
     """Fig 77: instances per 100 µs bin of scan time, every scan of every run, per controller."""
-    plt = _plt()
+    plt = common.plt()
     ctrls = _order(results, "controller")
     pooled = {c: pooled_scans([r for r in results if r["controller"] == c]) for c in ctrls}
     bins = sorted({b for p in pooled.values() for b in p["hist"]})
@@ -170,7 +161,7 @@ def outer_share(phases: list[float]) -> float | None:
 def plot_leg_phases(results: list[dict], path: Path) -> None:
     """When, within its leg, each stick event of the cam and the quadratic sine begins, per
     controller, for the fast (T <= 1 s) and the slow runs: the evidence for the window."""
-    plt = _plt()
+    plt = common.plt()
     ctrls = _order(results, "controller")
     fig, axs = plt.subplots(1, 2, figsize=(10, 3.6), sharey=False)
     edges = np.linspace(0.0, 1.0, 21)
@@ -193,7 +184,7 @@ def plot_leg_phases(results: list[dict], path: Path) -> None:
 def plot_run(traces: dict, results: dict, ctrls: list[str], traj: str, param: float, figs: str, path: Path) -> None:
     """Position (command, payload, as the PLC sees it), velocity (command, payload) and servo
     output against time, one column per controller: Figs 43-46, 53-72."""
-    plt = _plt()
+    plt = common.plt()
     fig, axs = plt.subplots(3, len(ctrls), figsize=(4.4 * len(ctrls) + 0.6, 7.2), squeeze=False, sharex="col")
     for k, c in enumerate(ctrls):
         tr, r = traces.get((c, traj, param)), results.get((c, traj, param))
@@ -398,17 +389,6 @@ def _phase_text(results: list[dict]) -> str:
     return ("Here the outer quarters hold: " + "; ".join(parts) + ".") if parts else ""
 
 
-def _table(head: list[str], rows: list) -> list[str]:
-    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    out += ["| " + " | ".join(str(x) for x in row) + " |" for row in rows]
-    return out
-
-
-def _call(task: tuple) -> None:
-    fn, args = task
-    fn(*args)
-
-
 def write_report(results: list[dict], traces: dict, out_dir: Path, meta: dict, mapper=map) -> list[Path]:
     """Write report.md and its figures into out_dir; returns the files written. The figures are
     drawn by `mapper(function, tasks)` (e.g. a multiprocessing pool's map)."""
@@ -491,10 +471,10 @@ def write_report(results: list[dict], traces: dict, out_dir: Path, meta: dict, m
           "Table 15's cells are lost too: what is compared are its statements and the numbers in its text. "
           "Verdicts are computed from results.json by the rules in `chapter7_report.statements`."), ""]
     rows = statements(results)
-    L += _table(["source", "dissertation", "softplc", "verdict"], rows) if rows else ["(needs the controllers pi, vsc, fuzzy on the ramp)"]
+    L += common.table(["source", "dissertation", "softplc", "verdict"], rows) if rows else ["(needs the controllers pi, vsc, fuzzy on the ramp)"]
     L += [""] + differences(results, meta.get("plant"))
     L += ["### Scan times (Table 15, Fig 77)", ""]
-    L += _table(["controller", "dissertation mean (µs)", "softplc mean ± std (µs)", "softplc range", "mean vs dissertation"], table15(results))
+    L += common.table(["controller", "dissertation mean (µs)", "softplc mean ± std (µs)", "softplc range", "mean vs dissertation"], table15(results))
     L += ["", ("Table 15 gives the mean and standard deviation of 1000 consecutive scans per controller; its standard deviations "
           "are lost. Fig 77's bins run from 1700 to 3399 µs. §7.3: the PI 'has the fastest scan times, with the VSC and hybrid "
           "fuzzy controllers being significantly slower'; the VSC passes through its PI band (±0.30 in/s) on the 0.5 s quadsine "
@@ -504,7 +484,7 @@ def write_report(results: list[dict], traces: dict, out_dir: Path, meta: dict, m
         p = pooled_scans([r for r in results if r["controller"] == c])
         if p["n"]:
             extra.append((_label(c), f"{12.5e3 / p['mean']:.1f}", f"{16.7e3 / p['mean']:.1f}"))
-    L += _table(["controller", "scans in 12.5 ms (dissertation: VSC 4.5)", "scans in 16.7 ms (dissertation: fuzzy 5.7)"], extra)
+    L += common.table(["controller", "scans in 12.5 ms (dissertation: VSC 4.5)", "scans in 16.7 ms (dissertation: fuzzy 5.7)"], extra)
     plots.append((plot_scan_distribution, (results, out / "scan_times.png")))
     files.append(out / "scan_times.png")
     L += ["", "![scan-time distribution](scan_times.png)", ""]
@@ -532,7 +512,7 @@ def write_report(results: list[dict], traces: dict, out_dir: Path, meta: dict, m
                     ss = "n/a (no cruise)"
                 row += [_fmt(r["rms_position_in"]), _fmt(r["rms_velocity_in_s"], 2), ss, r["hard_stop_hits"], _fmt(r["mean_lead_in"])]
             body.append(row)
-        L += [f"### {TRAJ_TITLE[traj]}", ""] + _table(head, body) + [""]
+        L += [f"### {TRAJ_TITLE[traj]}", ""] + common.table(head, body) + [""]
     bad = [r for r in results if not r["completed"] or r["controller_mode"] != "run" or r["faults"]]
     if bad:
         L += ["**Runs that did not complete cleanly:** " + "; ".join(
@@ -557,7 +537,7 @@ def write_report(results: list[dict], traces: dict, out_dir: Path, meta: dict, m
               f"({slow[0][0]} {slow[0][1]} {_p(slow[0][2])}); wall {meta.get('wall_s', 0):.1f} s on {meta.get('jobs', 1)} process(es) "
               "(the report and its figures are not included)."), ""]
     plots.sort(key=lambda task: task[0] is not plot_run)  # the slow ones first
-    list(mapper(_call, plots))
+    list(mapper(common.call, plots))
     (out / "report.md").write_text("\n".join(L) + "\n", encoding="utf-8")
     files.append(out / "report.md")
     return files

@@ -1,0 +1,143 @@
+"""What the experiment suites (`chapter7`, `seed002`) share: the progress bar, the worker pool
+(`--jobs`, results collected as they come, one result file whatever the number of workers), the
+numba warm-up, result statistics, and the report's plotting and table helpers.
+
+A suite builds a list of picklable jobs and a module-level `run_one(job) -> item`, then calls
+`run_jobs(work, run_one, jobs, collect, finish)`: `collect(item)` sees every item as it comes
+(in any order), `finish(mapper)` runs once at the end with a `map`-like function that draws the
+report's figures in the same workers. Results must be sorted by the suite before it writes them:
+the arrival order depends on the number of workers.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from softplc.core.errors import SoftPLCError
+
+
+class Progress:
+    """A plain-text progress bar on a stream: redrawn in place on a terminal, one line per step otherwise."""
+
+    def __init__(self, total: int, stream: IO[str] | None, width: int = 30, name: str = "chapter7"):
+        self.total, self.stream, self.width, self.name = total, stream, width, name
+        self.done = 0
+        self.t0 = time.perf_counter()
+        self.tty = bool(stream is not None and getattr(stream, "isatty", lambda: False)())
+
+    def step(self, label: str) -> None:
+        self.done += 1
+        if self.stream is None:
+            return
+        filled = round(self.width * self.done / self.total) if self.total else self.width
+        bar = "#" * filled + "." * (self.width - filled)
+        line = f"{self.name} [{bar}] {self.done}/{self.total} {time.perf_counter() - self.t0:5.1f} s  {label}"
+        if self.tty:
+            self.stream.write("\r" + line.ljust(100)[:100] + ("\n" if self.done == self.total else ""))
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+
+def progress_stream(progress: IO[str] | str | None) -> IO[str] | None:
+    """"stderr": sys.stderr at the call; None: no bar; else the stream itself."""
+    import sys
+
+    return sys.stderr if progress == "stderr" else progress  # type: ignore[return-value]
+
+
+def worker_count(jobs: int | None) -> int:
+    """--jobs: default the number of CPUs; raises SoftPLCError below 1."""
+    jobs = (os.cpu_count() or 1) if jobs is None else jobs
+    if jobs < 1:
+        raise SoftPLCError("softplc: --jobs must be >= 1")
+    return jobs
+
+
+def warm_up(plant: Any = None) -> None:
+    """Load the numba kernel (from its on-disk cache) once, so forked workers inherit it."""
+    from softplc.motion.axis import AxisConfig, ServoAxis
+    from softplc.plant.params import DEFAULT_PARAMS_PATH, PlantParams, load_plant_params
+
+    try:
+        params = plant if isinstance(plant, PlantParams) else load_plant_params(plant or DEFAULT_PARAMS_PATH)
+        ServoAxis(AxisConfig("Warm"), params).advance(1_000_000)
+    except (OSError, ValueError, SoftPLCError):  # only an optimisation: the workers load it themselves
+        return
+
+
+def run_jobs(work: list, run_one: Callable[[Any], Any], jobs: int, collect: Callable[[Any], None],
+             finish: Callable[[Callable], None], plant: Any = None) -> int:
+    """Run `run_one` over `work` in min(jobs, len(work)) processes (fork where available; in this
+    process for one), `collect` each item as it arrives, then `finish(mapper)`. Returns the
+    number of processes used."""
+    n_proc = min(jobs, len(work))
+    if n_proc <= 1:
+        for job in work:
+            collect(run_one(job))
+        finish(map)
+        return max(n_proc, 1)
+    warm_up(plant)
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
+    with ctx.Pool(n_proc) as pool:
+        for item in pool.imap_unordered(run_one, work, chunksize=1):
+            collect(item)
+        finish(lambda fn, tasks: pool.map(fn, tasks, chunksize=1))
+    return n_proc
+
+
+def write_results(path: Path, rows: list[dict]) -> None:
+    """results.json: strict JSON (no NaN), one indented row per run, a final newline."""
+    Path(path).write_text(json.dumps(rows, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+
+
+def stats(values) -> dict:
+    a = np.asarray(values, dtype=float)
+    if not len(a):
+        return {"mean": None, "std": None, "n": 0, "min": None, "max": None}
+    return {"mean": float(a.mean()), "std": float(a.std()), "n": len(a), "min": float(a.min()), "max": float(a.max())}
+
+
+def histogram(values, bin_us: int) -> list[list[int]]:
+    """[[bin start µs, count], ...] for the non-empty bins."""
+    a = np.floor(np.asarray(values, dtype=float) / bin_us).astype(np.int64)
+    bins, counts = np.unique(a, return_counts=True)
+    return [[int(b) * bin_us, int(n)] for b, n in zip(bins, counts)]
+
+
+def finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+# ---- report helpers ---------------------------------------------------------------------------
+def plt():
+    """matplotlib.pyplot on the Agg backend, imported on first use."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot
+
+    return pyplot
+
+
+def table(head: list[str], rows: Iterable) -> list[str]:
+    """A Markdown table's lines."""
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(str(x) for x in row) + " |" for row in rows]
+    return out
+
+
+def call(task: tuple) -> None:
+    """Run one (function, args) figure task (the report's mapper runs these in the workers)."""
+    fn, args = task
+    fn(*args)
