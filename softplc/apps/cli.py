@@ -5,6 +5,7 @@
     softplc profile PROJECT.yaml --for SECONDS --out DIR [--plant FILE.yaml] [--io io/FILE.yaml] [--realtime [--rt-priority N]]
     softplc plant-server [PLANT.yaml] [--modbus HOST:PORT] [--can socketcand:HOST:PORT[:CH] | --can-hub HOST:PORT] [--allow-remote] [--axis-config PROJECT.yaml] [--axis NAME] [--watchdog-ms MS] [--for S]
     softplc experiment open-loop --volts V1,V2,... --out DIR [--plant FILE.yaml]
+    softplc experiment seed001 --out DIR [--groups no_load,load,vertical,sweep] [--jobs N]
     softplc experiment chapter7 --out DIR [--controllers pi,vsc,fuzzy] [--trajectories ramp,cam,quadsine] [--params 'ramp=1,10;cam=0.5'] [--plant FILE.yaml] [--jobs N]
 
 A project with `axes:` runs closed loop on the simulated plant; its `--trace` is the 1 ms motion
@@ -276,6 +277,18 @@ def cmd_experiment_open_loop(args) -> int:
     return 0
 
 
+def cmd_experiment_seed001(args) -> int:
+    from softplc.apps.experiments.seed001 import run_seed001
+
+    wall0 = time.perf_counter()
+    given = [(f"--{k}", getattr(args, k)) for k in ("out", "groups", "jobs")]
+    command = " ".join(["softplc experiment seed001"] + [f"{k} {shlex.quote(str(v))}" for k, v in given if v is not None])
+    rows = run_seed001(args.out, groups=args.groups, jobs=args.jobs, command=command)
+    out = Path(args.out)
+    print(f"{len(rows)} runs in {time.perf_counter() - wall0:.1f} s wall: wrote {out / 'results.json'}, {out / 'traces'}/ and {out / 'report.md'}")
+    return 0
+
+
 def cmd_experiment_chapter7(args) -> int:
     from softplc.apps.experiments.chapter7 import run_chapter7
 
@@ -392,6 +405,11 @@ def parser() -> argparse.ArgumentParser:
     c7.add_argument("--plant", metavar="FILE.yaml", help="plant parameters for every controller (overrides the projects' 'plant:')")
     c7.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: the number of CPUs)")
     c7.set_defaults(func=cmd_experiment_chapter7)
+    s1 = esub.add_parser("seed001", help="PD positioning with PWM solenoid valves: Tables 4-8, eq 10 of seed 001")
+    s1.add_argument("--out", required=True, metavar="DIR", help="writes DIR/results.json, DIR/traces/*.csv, DIR/report.md and its PNGs")
+    s1.add_argument("--groups", metavar="A,B,...", help="no_load, load, vertical, sweep (default all four)")
+    s1.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: the number of CPUs)")
+    s1.set_defaults(func=cmd_experiment_seed001)
     return p
 
 

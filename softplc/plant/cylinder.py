@@ -24,10 +24,11 @@ The friction model is the parameter FRICTION_MODEL (docs/plant.md "Friction mode
 The valve is the parameter VALVE_MODEL (`valve_flows_scfm`, docs/plant.md "Valve models"):
 the MPYE-5 (default) or the pair of 3/2 proportional valves, both reading the lagged command
 SPOOL, or seed 001's solenoid valves (`valve_solenoid`), reading their openings from the state
-and advancing their coils and armatures after the step (their coil commands are state slots the
+and advancing their coils and armatures over the step (their coil commands are state slots the
 rig module writes; u_volts and SPOOL are unused).
 
-It returns ok = False, leaving `state` untouched, when the new state (or the force) is not finite.
+It returns ok = False, leaving `state` untouched (but for the solenoid valves' own states), when
+the new state (or the force) is not finite.
 """
 
 from __future__ import annotations
@@ -192,8 +193,10 @@ def euler_step(state, p, u_volts: float, h_s: float):
         q1, q2 = chamber_flows_scfm(p1, p2, spool, p)
     elif valve == VALVE_PAIR_3_2:
         q1, q2 = pair_flows_scfm(p1, p2, spool, p)
-    else:
+    else:  # the flows at the step's start openings; the valves then advance in place (they
+        # stay finite whatever the cylinder does, and a check at the end cost the default path 4 %)
         q1, q2 = solenoid_flows_scfm(p1, p2, state, p)
+        solenoid_advance(state, p, h_s)
     rt = p[R_GAS] * p[TEMP]
     m1, m2 = q1 / p[SCFM_PER_MASS], q2 / p[SCFM_PER_MASS]
     dp1 = p[KAPPA] * (rt * m1 - p1 * p[A1] * dx) / (p[A1] * x + p[VX1])
@@ -227,6 +230,4 @@ def euler_step(state, p, u_volts: float, h_s: float):
         x_new, dx_new, p1_new, p2_new, spool_new)
     if model == FRICTION_LUGRE:
         state[Z_BRISTLE], state[FILM] = z_new, film_new
-    if valve != VALVE_MPYE5 and valve != VALVE_PAIR_3_2:
-        solenoid_advance(state, p, h_s)
     return True, q1, q2
