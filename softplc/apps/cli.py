@@ -6,6 +6,7 @@
     softplc plant-server [PLANT.yaml] [--modbus HOST:PORT] [--can socketcand:HOST:PORT[:CH] | --can-hub HOST:PORT] [--allow-remote] [--axis-config PROJECT.yaml] [--axis NAME] [--watchdog-ms MS] [--for S]
     softplc experiment open-loop --volts V1,V2,... --out DIR [--plant FILE.yaml]
     softplc experiment chapter7 --out DIR [--controllers pi,vsc,fuzzy] [--trajectories ramp,cam,quadsine] [--params 'ramp=1,10;cam=0.5'] [--plant FILE.yaml] [--jobs N]
+    softplc experiment seed002 --out DIR [--gains simulation,experimental] [--loads 0.5,2.5,5] [--supplies 3,4,6] [--duration S] [--plant FILE.yaml] [--jobs N]
 
 A project with `axes:` runs closed loop on the simulated plant; its `--trace` is the 1 ms motion
 trace (softplc.motion.trace), with any `--tags` sampled at the same instants.
@@ -289,6 +290,19 @@ def cmd_experiment_chapter7(args) -> int:
     return 0
 
 
+def cmd_experiment_seed002(args) -> int:
+    from softplc.apps.experiments.seed002 import run_seed002
+
+    wall0 = time.perf_counter()
+    given = [(f"--{k}", getattr(args, k)) for k in ("out", "gains", "loads", "supplies", "duration", "plant", "jobs")]
+    command = " ".join(["softplc experiment seed002"] + [f"{k} {shlex.quote(f'{v:g}' if isinstance(v, float) else str(v))}" for k, v in given if v is not None])
+    rows = run_seed002(args.out, gains=args.gains, loads=args.loads, supplies=args.supplies, plant=args.plant, jobs=args.jobs,
+                       command=command, **({} if args.duration is None else {"duration_s": args.duration}))
+    out = Path(args.out)
+    print(f"{len(rows)} runs in {time.perf_counter() - wall0:.1f} s wall: wrote {out / 'results.json'}, {out / 'traces'}/ and {out / 'report.md'}")
+    return 0
+
+
 DEFAULT_LINK_TIMEOUT_S = 10.0
 LINK_TIMEOUT_HELP = ("with networked drives: wait up to SECONDS (default 10) for every drive link before the first scan; "
                      "a drive still down then ends the run with exit status 3")
@@ -392,6 +406,15 @@ def parser() -> argparse.ArgumentParser:
     c7.add_argument("--plant", metavar="FILE.yaml", help="plant parameters for every controller (overrides the projects' 'plant:')")
     c7.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: the number of CPUs)")
     c7.set_defaults(func=cmd_experiment_chapter7)
+    s2 = esub.add_parser("seed002", help="seed 002: the paper's PID stepping the 3/2-valve rig to 0.2 m, two gain sets, loads and supply pressures")
+    s2.add_argument("--out", required=True, metavar="DIR", help="writes DIR/results.json, DIR/traces/*.csv, DIR/report.md and its PNGs")
+    s2.add_argument("--gains", metavar="A,B", help="gain sets: simulation, experimental (default both)")
+    s2.add_argument("--loads", metavar="KG,...", help="loads at 5 bar besides the base 0.5 kg (default 0.5,2.5,5)")
+    s2.add_argument("--supplies", metavar="BAR,...", help="supply pressures (gauge) at 0.5 kg besides the base 5 bar (default 3,4,6)")
+    s2.add_argument("--duration", type=finite_float, metavar="S", help="simulated seconds per run, 0.5..60 (default 3)")
+    s2.add_argument("--plant", metavar="FILE.yaml", help="the rig file the variants start from (default: examples/seed002_pid.yaml's plant:)")
+    s2.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: the number of CPUs)")
+    s2.set_defaults(func=cmd_experiment_seed002)
     return p
 
 

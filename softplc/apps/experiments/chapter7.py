@@ -376,7 +376,7 @@ def run_chapter7(out_dir: str | Path, controllers: str | list[ControllerSpec] | 
 
     out = Path(out_dir)
     traces_dir = out / "traces"
-    traces_dir.mkdir(parents=True, exist_ok=True)
+    common.make_out_dir(out, "traces")
     keep = set(representative(trajs, params))
     work = [Job(c.name, c.project, t, float(p), plant, str(traces_dir), (t, p) in keep)
             for c in ctrls for t in trajs for p in params[t]]

@@ -141,3 +141,15 @@ def call(task: tuple) -> None:
     """Run one (function, args) figure task (the report's mapper runs these in the workers)."""
     fn, args = task
     fn(*args)
+
+
+def make_out_dir(out: Path, *subdirs: str) -> None:
+    """Create --out (and its sub-folders); a path that cannot be one is a one-line SoftPLCError."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise SoftPLCError(f"softplc: --out: '{out}' exists and is not a directory")
+    try:
+        for sub in subdirs or ("",):
+            (out / sub).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SoftPLCError(f"softplc: --out: cannot create '{out}': {exc.strerror or exc}") from None
