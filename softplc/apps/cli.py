@@ -415,6 +415,7 @@ def parser() -> argparse.ArgumentParser:
     s2.add_argument("--plant", metavar="FILE.yaml", help="the rig file the variants start from (default: examples/seed002_pid.yaml's plant:)")
     s2.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: the number of CPUs)")
     s2.set_defaults(func=cmd_experiment_seed002)
+    s2.error = lambda message: s2.exit(2, f"softplc experiment seed002: {message} (softplc experiment seed002 --help lists the options)\n")  # one line, no usage block
     return p
 
 

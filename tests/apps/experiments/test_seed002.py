@@ -146,8 +146,21 @@ def test_bad_out_exits_2_with_one_line(tmp_path, capsys):
         assert len(lines) == 1 and lines[0].startswith("softplc: --out: ") and str(blocker) in lines[0], lines
 
 
+@pytest.mark.parametrize("argv, message", [
+    (["--gains", "simulation"], "the following arguments are required: --out"),
+    (["--out", "x", "--duration", "nan"], "--duration: 'nan' is not a finite number"),
+])
+def test_bad_option_exits_2_with_one_line(capsys, argv, message):
+    with pytest.raises(SystemExit) as exc:
+        main(["experiment", "seed002", *argv])
+    assert exc.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("softplc experiment seed002: ") and message in lines[0], lines
+
+
 def test_unknown_option_exits_2(capsys):
+    """Unknown arguments are the top-level parser's (argparse usage and error), as for every command."""
     with pytest.raises(SystemExit) as exc:
         main(["experiment", "seed002", "--out", "x", "--speed", "2"])
     assert exc.value.code == 2
-    assert "unrecognized arguments: --speed" in capsys.readouterr().err
+    assert "unrecognized arguments: --speed 2" in capsys.readouterr().err
