@@ -15,8 +15,10 @@
 # instruction executes only on a rung's false-to-true transition, so a new voltage every period
 # would need the rung toggled, one update every other period. PositionErrorTolerance is 0 (no
 # check): the servo's held command stays at the start point while the piston moves 200 mm.
-# report_delay_s is 0: the paper's PC reads the position sensor through its ADC every period,
-# not through a motion module's 100 ms reporting path (Fig 64 of the dissertation).
+# (`softplc run` prints Axis1's RMS error against that held command: it measures nothing here; the
+# step figures are `softplc experiment seed002`'s.) report_delay_s is 0: the paper's PC reads the
+# position sensor through its ADC every period, not through a motion module's 100 ms reporting
+# path (Fig 64 of the dissertation).
 #
 # Period: 1 ms. The paper simulated with a 1.3 ms sampling time and recorded the experiment every
 # 1.1 ms; the axis's position (the Blue Ox model) updates every 1 ms, so a shorter period gains
