@@ -181,7 +181,10 @@ def differences(results: list[dict]) -> list[str]:
             "simulation (eqs 1-19, Runge-Kutta at 1.3 ms) need not have: the valve's 2 ms spool lag (`spool_time_constant`, "
             "chosen: eqs 1-6 are static), the position sensor's 1 ms update with 1 ms interpolation, and the ladder's 1 ms "
             "sampling. These are the plant file's and the motion module's choices, not the paper's, and the spool lag is the "
-            "most uncertain of them; the controller was not retuned.")]
+            "most uncertain of them; the controller was not retuned. `python docs/seed002_lag_check.py` shows the dependence: "
+            "with the exact position sampled every 1.3 ms and u applied at once, the same gains oscillate with the 2 ms spool "
+            "lag and settle without it (though still well after 0.55 s); in softplc's loop they oscillate even with a 0.1 ms "
+            "spool lag, the sensor's delay being enough.")]
     exp = index.get(("experimental", BASE_LOAD_KG, BASE_SUPPLY_BAR))
     if exp is not None:
         L += [(f"- **Steady error.** With the experimental gains the piston stops {_f(exp['final_error_mm'], 1)} mm "
