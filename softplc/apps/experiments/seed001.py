@@ -201,10 +201,7 @@ def run_seed001(out: str | Path, *, groups: str | None = None, project: str | No
     n_jobs = common.worker_count(jobs)
     project_path = Path(project) if project else shipped(P.PROJECT)
     out = Path(out)
-    try:
-        (out / "traces").mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise SoftPLCError(f"softplc: --out {out}: cannot create the folder ({exc.strerror})") from None
+    common.make_out_dir(out, "traces")
     ctl = load(project_path)  # checks the project (SourceErrors) before any run starts
     rig = rig_of(ctl) if any(m.name == P.RIG for m in ctl.modules) else None
     if rig is None:
