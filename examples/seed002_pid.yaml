@@ -6,7 +6,7 @@
 #   softplc experiment seed002 --out out/seed002      (the paper's step, loads and pressures)
 # The piston starts at rest at 0 (Fig 4); the set point is 200 mm from the first scan.
 #
-# How u reaches the valves. The M02AE axis is servo-on (MSO, ladder/motion.yaml in the continuous
+# How u reaches the valves. The M02AE axis is servo-on (MSO, ladder/motion.yaml, in a 10 ms
 # task) with every loop gain zeroed: eq 31 then gives V = OutputOffset, unfiltered, clamped to
 # +-10 V and quantised by the 16-bit DAC (0.3 mV), so the ladder's SSV(AXIS,Axis1,OutputOffset,U)
 # sets the plant's valve input u, which the pair splits into u1 = 2.5 + u, u2 = 2.5 - u (eq 19).
@@ -25,8 +25,8 @@
 # nothing and 1 ms is the nearest round period at or below the paper's. The logix5550 cost model
 # (Table 6 times: GSV ActualPosition 160 us, SSV OutputOffset 140 us, the CPTs) charges the PID
 # routine about 490 us per period: it fits the 1 ms period with half to spare (`softplc profile`
-# reports it; the test checks no overlap), and the continuous task (motion routine: servo on and
-# fault reset, about 160 us a scan) runs in the rest. No scan overhead or jitter is added: the
+# reports it; the test checks no overlap); the motion routine (servo on and fault reset, about
+# 160 us) runs every 10 ms in a lower-priority task. No scan overhead or jitter is added: the
 # dissertation's calibration (examples/pi.yaml) is of its chapter 7 programs, not of this one.
 controller:
   name: Seed002PID
@@ -45,8 +45,11 @@ axes:
       OutputOffset: 0.0
       PositionErrorTolerance: 0.0
 tasks:
-  - {name: MainTask, type: continuous, watchdog_ms: 500, programs: [MainProgram]}
+  # The PID every 1 ms; the motion routine (servo on, fault reset) every 10 ms at a lower priority.
+  # As a continuous task it would rescan every ~0.2 ms of emulated time for nothing
+  # (benchmarks/bench_plants.py: the closed loop at 7.9x real time that way, 25x like this).
   - {name: PidTask, type: periodic, period_ms: 1, priority: 1, watchdog_ms: 10, programs: [PID]}
+  - {name: MotionTask, type: periodic, period_ms: 10, priority: 2, watchdog_ms: 50, programs: [MainProgram]}
 programs:
   MainProgram:
     main: motion

@@ -4,8 +4,9 @@
 `valve`) is SIM8's step, line by line:
 
 - spool: first order, dx_spool = (V_com - x_spool)/tau (eq 39);
-- chamber pressures, adiabatic (eqs 28-29): dP1 = k*(R*T*m1 - P1*A1*dx)/(A1*x + Vx1),
-  dP2 = k*(R*T*m2 + P2*A2*dx)/(A2*(L - x) + Vx2);
+- chamber pressures, adiabatic (eqs 28-29): dP1 = n*(R*T*m1 - P1*A1*dx)/(A1*x + Vx1),
+  dP2 = n*(R*T*m2 + P2*A2*dx)/(A2*(L - x) + Vx2), n the polytropic index (POLYTROPIC: k, SIM8's
+  adiabatic chambers, unless the file's `cylinder.polytropic_index` says otherwise);
 - payload (eq 30) with stiction / Coulomb / viscous friction, including SIM8's stick rule: a
   velocity that would change sign in this step while |F| <= F_stat is brought exactly to rest;
 - integration x += dx*h + d2x*h^2/2, dx += d2x*h; pressures floored at 0; hard stops at 0 and at
@@ -52,12 +53,12 @@ from softplc.plant.vectors import (
     FRICTION_MODEL,
     FRICTION_STRIBECK,
     GRAV_EFFECTIVE,
-    KAPPA,
     MASS,
     MASS_LUGRE,
     P1,
     P2,
     P_ATM,
+    POLYTROPIC,
     R_GAS,
     SCFM_PER_MASS,
     SIGMA0,
@@ -199,8 +200,8 @@ def euler_step(state, p, u_volts: float, h_s: float):
         solenoid_advance(state, p, h_s)
     rt = p[R_GAS] * p[TEMP]
     m1, m2 = q1 / p[SCFM_PER_MASS], q2 / p[SCFM_PER_MASS]
-    dp1 = p[KAPPA] * (rt * m1 - p1 * p[A1] * dx) / (p[A1] * x + p[VX1])
-    dp2 = p[KAPPA] * (rt * m2 + p2 * p[A2] * dx) / (p[A2] * (p[STROKE] - x) + p[VX2])
+    dp1 = p[POLYTROPIC] * (rt * m1 - p1 * p[A1] * dx) / (p[A1] * x + p[VX1])
+    dp2 = p[POLYTROPIC] * (rt * m2 + p2 * p[A2] * dx) / (p[A2] * (p[STROKE] - x) + p[VX2])
     f_sum = net_force_lb(x, dx, p1, p2, p)
     model = p[FRICTION_MODEL]
     z_new, film_new = 0.0, 0.0

@@ -57,7 +57,8 @@ class PneumaticPlant:
         self.stop_in = params.stroke_in if stop_in is None else float(stop_in)
         if not 0.0 < self.stop_in <= params.stroke_in:
             raise ValueError(f"stop_in must be in (0, {params.stroke_in}] in")
-        self._kernel = PY_KERNEL if use_numba is False else numba_kernel()
+        self._numba = use_numba is not False  # compiled (or loaded from its cache) on first use
+        self._kernel_ns = None if self._numba else PY_KERNEL
         self._p = pack_params(params, self.stop_in)
         self._state = np.zeros(STATE_SIZE)
         self._steps = 0
@@ -68,7 +69,13 @@ class PneumaticPlant:
 
     @property
     def uses_numba(self) -> bool:
-        return self._kernel is not PY_KERNEL
+        return self._numba
+
+    @property
+    def _kernel(self):
+        if self._kernel_ns is None:
+            self._kernel_ns = numba_kernel()
+        return self._kernel_ns
 
     @property
     def dt_s(self) -> float:

@@ -100,6 +100,8 @@ class PlantParams:
     film_tau_accel_s: float = 0.0  # lugre: tau_hp of eq 14
     film_tau_decel_s: float = 0.0  # lugre: tau_hn
     film_tau_dwell_s: float = 0.0  # lugre: tau_h0
+    # chambers: the polytropic index of eqs 28-29 (None: the specific heat ratio, adiabatic)
+    polytropic_index: float | None = None
     # load orientation: 90 = vertical, payload below the rod (gravity extends), 0 = horizontal
     inclination_deg: float = 90.0
     # valve family (docs/plant.md "Valve models"); the defaults are the MPYE-5
@@ -127,6 +129,11 @@ class PlantParams:
     pot_noise_in: float = 0.0  # potentiometer: standard deviation of the reading's noise
     pot_sample_period_s: float = 0.0  # potentiometer: A/D conversion period
     pot_seed: int = 0  # potentiometer: noise seed (the same seed, the same noise)
+
+    @property
+    def chamber_polytropic_index(self) -> float:
+        """n of the chamber equations: `cylinder.polytropic_index`, else k (adiabatic, SIM8)."""
+        return self.specific_heat_ratio if self.polytropic_index is None else self.polytropic_index
 
     @property
     def weight_acceleration_in_s2(self) -> float:
@@ -209,6 +216,10 @@ def _adc_bits(v: float) -> str | None:
 
 def _seed(v: float) -> str | None:
     return None if float(v).is_integer() and 0 <= v < 2**63 else "must be a whole number >= 0"
+
+
+def _polytropic(v: float) -> str | None:
+    return None if 1.0 <= v <= 1.67 else "must be from 1 (isothermal) to 1.67"
 
 
 def _inclination(v: float) -> str | None:
@@ -315,6 +326,7 @@ _MPYE5_ONLY = {"plumbing": None, "flow_model": ("isa_constant",)}
 # optional parameters: section -> name -> (unit, check); PlantParams holds their defaults
 _OPTIONAL: dict[str, dict[str, tuple[str, Check]]] = {
     "payload": {"inclination": ("deg", _inclination)},
+    "cylinder": {"polytropic_index": ("1", _polytropic)},
 }
 _SIM8_FRICTION: dict[str, tuple[str, Check]] = {
     "stiction": ("lb", _nonnegative),
@@ -568,6 +580,7 @@ def _build(n: dict[str, float], s: dict[str, bool], models: dict[str, str]) -> P
         film_tau_decel_s=opt("film_time_constant_decel", 0.0),
         film_tau_dwell_s=opt("film_time_constant_dwell", 0.0),
         inclination_deg=n.get("payload.inclination", 90.0),
+        polytropic_index=n.get("cylinder.polytropic_index"),
         valve_model=models["valve"],
         pair_centre_v=valve("signal_centre"),
         pair_signal_min_v=valve("signal_min"),

@@ -75,11 +75,12 @@ def fit_eq67(x_in: np.ndarray = TABLE9_X_IN, k_lb_in: np.ndarray = TABLE9_K_LB_I
 
 def adiabatic_stiffness_lb_in(params: PlantParams, x_in: float, p1_psia: float,
                               p2_psia: float) -> float:
-    """-dF/dx of our model with the air masses held (eqs 28-29 with m_dot = 0), lb/in."""
+    """-dF/dx of our model with the air masses held (eqs 28-29 with m_dot = 0), lb/in; the
+    chambers' polytropic index n (k when adiabatic) times the isothermal stiffness."""
     a1, a2 = params.area_blind_in2, params.area_rod_side_in2
     v1 = a1 * x_in + params.dead_volume_blind_in3
     v2 = a2 * (params.stroke_in - x_in) + params.dead_volume_rod_in3
-    return params.specific_heat_ratio * (p1_psia * a1 * a1 / v1 + p2_psia * a2 * a2 / v2)
+    return params.chamber_polytropic_index * (p1_psia * a1 * a1 / v1 + p2_psia * a2 * a2 / v2)
 
 
 def eq88_poles(k_lb_in: float, mass_lb_s2_in: float, viscous_lb_s_in: float) -> complex:

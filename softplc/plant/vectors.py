@@ -66,8 +66,9 @@ VALVE_MODELS = {"mpye5": VALVE_MPYE5, "proportional_3_2_pair": VALVE_PAIR_3_2,
     SOL_FILL_AREA, SOL_EXHAUST_AREA,  # effective flow areas of a fill valve and the exhaust valve (in^2)
     SOL_TAU_COIL, SOL_TAU_TRAVEL,  # coil current and armature travel time constants (s)
     SOL_PULL_IN, SOL_DROP_OUT,  # armature pull-in and drop-out current (fractions of steady current)
+    POLYTROPIC,                # the chambers' polytropic index n (eqs 28-29; = KAPPA unless given)
     PARAM_SIZE,
-) = range(74)
+) = range(75)
 
 IN2_PER_M2 = 1.0 / 0.0254 ** 2
 MM2_PER_IN2 = 25.4 ** 2
@@ -79,6 +80,7 @@ def pack_params(p: PlantParams, stop_in: float) -> np.ndarray:
     v[P_ATM], v[P_SUPPLY], v[TEMP], v[GRAV] = (
         p.p_atm_psia, p.p_supply_psia, p.temperature_r, p.gravity_in_s2)
     v[KAPPA], v[R_GAS] = p.specific_heat_ratio, p.gas_constant_in2_s2r
+    v[POLYTROPIC] = p.chamber_polytropic_index
     v[A1], v[A2], v[A_ROD] = p.area_blind_in2, p.area_rod_side_in2, p.area_rod_in2
     v[STROKE], v[STOP] = p.stroke_in, stop_in
     v[VX1], v[VX2] = p.dead_volume_blind_in3, p.dead_volume_rod_in3

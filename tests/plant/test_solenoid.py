@@ -93,7 +93,7 @@ def test_series_orifices():
 def test_eq10_from_the_rigs_numbers_is_the_papers(rig):
     for _, paper, eq10, isothermal, adiabatic in stiffness_rows(rig):
         assert eq10 == pytest.approx(paper, rel=0.005)
-        assert adiabatic == pytest.approx(isothermal * rig.specific_heat_ratio)
+        assert adiabatic == pytest.approx(isothermal * rig.chamber_polytropic_index)
 
 
 def test_derived_rig_values(rig):

@@ -61,7 +61,7 @@ def test_a_point_without_pwm_is_a_plain_output():
     (0.02, -5.0, (20 * MS, 0)),          # negative: never on
 ])
 def test_out_of_range_values_are_clamped(cycle, on, expect):
-    m, values, p, edges = module(pwm_enable=True, on_time_in_percent=True)
+    m, values, p, _ = module(pwm_enable=True, on_time_in_percent=True)
     values[p.cycle], values[p.on], values[p.data] = cycle, on, 1
     m.advance(0)
     assert (p.cycle_ns, p.on_ns) == expect

@@ -108,7 +108,7 @@ def stiffness_rows(params: PlantParams) -> list[tuple]:
         p1 = params.p_atm_psia + blind * 1000.0 / P.PA_PER_PSI
         p2 = params.p_atm_psia + rod * 1000.0 / P.PA_PER_PSI
         adiabatic = float(adiabatic_stiffness_lb_in(params, mid, p1, p2)) * N_PER_MM_PER_LB_IN
-        rows.append((blind, P.PAPER_STIFFNESS_N_MM[blind], eq10, adiabatic / params.specific_heat_ratio, adiabatic))
+        rows.append((blind, P.PAPER_STIFFNESS_N_MM[blind], eq10, adiabatic / params.chamber_polytropic_index, adiabatic))
     return rows
 
 
