@@ -483,15 +483,7 @@ def main() -> int:
         "closed_loop_20s_vs_pid_ramp": loop[1]["rtf"] / sim8_pid,
         "closed_loop_python_kernel_vs_pid_ramp": loop[2]["rtf"] / sim8_pid,
     }
-    probes.append(_probe())
-    res["contention_probe_ms"] = {"min": min(probes), "median": sorted(probes)[len(probes) // 2], "max": max(probes),
-                                  "n": len(probes), "note": "a fixed pure-Python loop timed before each round; "
-                                  "max/min well above 1 means other load shared the CPU during the run"}
-    res["total_seconds"] = time.perf_counter() - t_start
-    res["out"] = str(args.out.relative_to(ROOT)) if args.out.is_relative_to(ROOT) else str(args.out)
-    args.out.parent.mkdir(exist_ok=True)
-    args.out.write_text(json.dumps(res, indent=2) + "\n")
-    report(res)
+    finish(res, probes, t_start, args.out, report)
     return 0
 
 
@@ -518,6 +510,19 @@ def _cpu_model() -> str:
 def _ok(flag: bool) -> str:
     return "ok" if flag else "MISS"
 
+
+
+def finish(res: dict, probes: list[float], t_start: float, out: Path, report) -> None:
+    """The closing probe and the total time into `res`, written to `out` as JSON, then reported."""
+    probes.append(_probe())
+    res["contention_probe_ms"] = {"min": min(probes), "median": sorted(probes)[len(probes) // 2], "max": max(probes),
+                                  "n": len(probes), "note": "a fixed pure-Python loop timed before each round; "
+                                  "max/min well above 1 means other load shared the CPU during the run"}
+    res["total_seconds"] = time.perf_counter() - t_start
+    res["out"] = str(out.relative_to(ROOT)) if out.is_relative_to(ROOT) else str(out)
+    out.parent.mkdir(exist_ok=True)
+    out.write_text(json.dumps(res, indent=2) + "\n")
+    report(res)
 
 def report(res: dict) -> None:
     c = res["compile"]

@@ -64,7 +64,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
 import numpy as np
-from bench_cosim import _commit, _cpu_model, _probe, _timed
+from bench_cosim import _commit, _cpu_model, _probe, _timed, finish
 
 import softplc
 from softplc.core import numeric
@@ -343,15 +343,7 @@ def main() -> int:
     res["closed_loop_vs_dissertation_before"] = {c.rig: (loop_span / c.best) / before_rtf for c in loops[1:]}
     res["no_rig_slower_than_before"] = all(v >= 1.0 - NOISE_TOL for v in res["closed_loop_vs_dissertation_before"].values())
 
-    probes.append(_probe())
-    res["contention_probe_ms"] = {"min": min(probes), "median": sorted(probes)[len(probes) // 2], "max": max(probes),
-                                  "n": len(probes), "note": "a fixed pure-Python loop timed before each round; "
-                                  "max/min well above 1 means other load shared the CPU during the run"}
-    res["total_seconds"] = time.perf_counter() - t_start
-    res["out"] = str(args.out.relative_to(ROOT)) if args.out.is_relative_to(ROOT) else str(args.out)
-    args.out.parent.mkdir(exist_ok=True)
-    args.out.write_text(json.dumps(res, indent=2) + "\n")
-    report(res)
+    finish(res, probes, t_start, args.out, report)
     return 0
 
 

@@ -69,17 +69,22 @@ def _point_list(entry: YMap, key: str, names: set[str], errors: ErrorCollector) 
     return {v.casefold() for v in value}
 
 
-def _parse_pwm(section: YMap, errors: ErrorCollector) -> list[PWMOutput]:
-    modules = []
+def _entries(section: YMap, what: str, keys: tuple[str, ...], required: tuple[str, ...],
+             errors: ErrorCollector):
+    """(name, entry) of each well-formed `name: {settings}` of a section, its keys checked."""
     for name, entry in section.items():
         if not is_name(name):
-            errors.add(f"bad module name {brief(name)}", section.key_loc(name))
-            continue
-        if not isinstance(entry, YMap):
-            errors.add(f"PWM module '{name}' must be a mapping of settings", section.value_loc(name))
-            continue
-        errors.errors.extend(check_keys(entry, ("points", "pwm_enable", "on_time_in_percent", "description"),
-                                        f"PWM module '{name}'", required=("points",)))
+            errors.add(f"bad {what} name {brief(name)}", section.key_loc(name))
+        elif not isinstance(entry, YMap):
+            errors.add(f"{what} '{name}' must be a mapping of settings", section.value_loc(name))
+        else:
+            errors.errors.extend(check_keys(entry, (*keys, "description"), f"{what} '{name}'", required=required))
+            yield str(name), entry
+
+
+def _parse_pwm(section: YMap, errors: ErrorCollector) -> list[PWMOutput]:
+    modules = []
+    for name, entry in _entries(section, "PWM module", ("points", "pwm_enable", "on_time_in_percent"), ("points",), errors):
         n = entry.get("points")
         if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_POINTS:
             if "points" in entry:
@@ -89,7 +94,7 @@ def _parse_pwm(section: YMap, errors: ErrorCollector) -> list[PWMOutput]:
         names = {f"pt{i}" for i in range(n)}
         pwm = _point_list(entry, "pwm_enable", names, errors)
         percent = _point_list(entry, "on_time_in_percent", names, errors)
-        modules.append(PWMOutput(str(name), [
+        modules.append(PWMOutput(name, [
             PWMPoint(f"Pt{i}", pwm_enable=f"pt{i}" in pwm, on_time_in_percent=f"pt{i}" in percent)
             for i in range(n)]))
     return modules
@@ -98,15 +103,7 @@ def _parse_pwm(section: YMap, errors: ErrorCollector) -> list[PWMOutput]:
 def _parse_rigs(section: YMap, pwm: list[PWMOutput], folder: Path, errors: ErrorCollector) -> list[RigConfig]:
     by_name = {m.name.casefold(): m for m in pwm}
     rigs = []
-    for name, entry in section.items():
-        if not is_name(name):
-            errors.add(f"bad rig name {brief(name)}", section.key_loc(name))
-            continue
-        if not isinstance(entry, YMap):
-            errors.add(f"rig '{name}' must be a mapping of settings", section.value_loc(name))
-            continue
-        errors.errors.extend(check_keys(entry, ("plant", "x0_in", "coils", "description"), f"rig '{name}'",
-                                        required=("plant", "coils")))
+    for name, entry in _entries(section, "rig", ("plant", "x0_in", "coils"), ("plant", "coils"), errors):
         ok = True
         plant = entry.get("plant")
         if "plant" in entry and (not isinstance(plant, str) or not is_file(folder / plant)):
@@ -140,7 +137,7 @@ def _parse_rigs(section: YMap, pwm: list[PWMOutput], folder: Path, errors: Error
                         continue
                     coils[role] = (found.name, found.point(point).name)
         if ok and plant is not None and wiring is not None:
-            rigs.append(RigConfig(str(name), folder / plant, coils, float(x0), entry.loc))
+            rigs.append(RigConfig(name, folder / plant, coils, float(x0), entry.loc))
     return rigs
 
 

@@ -166,14 +166,7 @@ def check_inputs(controllers: list[ControllerSpec], plant: str | None) -> None:
         raise SoftPLCError(f"softplc: --plant: plant file '{plant}' not found")
     for c in controllers:
         ctl = build_controller(c.project, plant, profiles.start_position_in("RAMP"))
-        missing = []
-        for tag in INTERFACE_TAGS:
-            try:
-                ctl.place(tag, PROGRAM)
-            except KeyError:
-                missing.append(tag)
-        if missing:
-            raise SoftPLCError(f"softplc: {c.project}: program '{PROGRAM}' lacks the chapter 7 interface tag(s) {', '.join(missing)}")
+        common.require_tags(ctl, INTERFACE_TAGS, PROGRAM, c.project, "chapter 7 interface")
 
 
 # ---- one run --------------------------------------------------------------------------------------

@@ -153,3 +153,15 @@ def make_out_dir(out: Path, *subdirs: str) -> None:
             (out / sub).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise SoftPLCError(f"softplc: --out: cannot create '{out}': {exc.strerror or exc}") from None
+
+
+def require_tags(ctl, tags: Iterable[str], program: str, project: Any, what: str) -> None:
+    """SoftPLCError naming the interface tags `program` of the project lacks (`what`: whose)."""
+    missing = []
+    for tag in tags:
+        try:
+            ctl.place(tag, program)
+        except KeyError:
+            missing.append(tag)
+    if missing:
+        raise SoftPLCError(f"softplc: {project}: program '{program}' lacks the {what} tag(s) {', '.join(missing)}")

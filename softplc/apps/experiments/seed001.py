@@ -206,9 +206,7 @@ def run_seed001(out: str | Path, *, groups: str | None = None, project: str | No
     rig = rig_of(ctl) if any(m.name == P.RIG for m in ctl.modules) else None
     if rig is None:
         raise SoftPLCError(f"softplc: {project_path}: the project has no rig '{P.RIG}'")
-    missing = [tag for tag in P.INTERFACE_TAGS if not _has_tag(ctl, tag)]
-    if missing:
-        raise SoftPLCError(f"softplc: {project_path}: program '{P.PROGRAM}' lacks the tag(s) {', '.join(missing)}")
+    common.require_tags(ctl, P.INTERFACE_TAGS, P.PROGRAM, project_path, "seed 001")
     rig_path = next(cfg.plant_path for cfg in ctl.spec.addons["rig"].rigs if cfg.name == P.RIG)
     work = [(case, project_path, rig_path, out) for case in cases(chosen)]
     bar = common.Progress(len(work), common.progress_stream(progress), name="seed001")
@@ -228,10 +226,3 @@ def run_seed001(out: str | Path, *, groups: str | None = None, project: str | No
     common.run_jobs(work, run_one, n_jobs, collect, finish)
     return rows
 
-
-def _has_tag(ctl, tag: str) -> bool:
-    try:
-        ctl.read(tag, program=P.PROGRAM)
-        return True
-    except KeyError:
-        return False

@@ -155,14 +155,7 @@ def check_inputs(project: str, plant: str | None) -> Path:
         raise SoftPLCError(f"softplc: --plant: plant file '{plant}' not found")
     rig = plant_path(project, plant)
     ctl = build_controller(project, load_plant_params(rig), 0.0)
-    missing = []
-    for tag in INTERFACE_TAGS:
-        try:
-            ctl.place(tag, PROGRAM)
-        except KeyError:
-            missing.append(tag)
-    if missing:
-        raise SoftPLCError(f"softplc: {project}: program '{PROGRAM}' lacks the seed 002 tag(s) {', '.join(missing)}")
+    common.require_tags(ctl, INTERFACE_TAGS, PROGRAM, project, "seed 002")
     if not any(t.name == TASK for t in ctl.tasks):
         raise SoftPLCError(f"softplc: {project}: no task '{TASK}' (the PID's periodic task)")
     return rig
