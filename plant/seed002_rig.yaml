@@ -72,6 +72,18 @@ valve:
   supply_gain: {value: 5.0e-7, unit: m^2/V, source: "Table 1 K_V1 (building pressure)"}
   exhaust_gain: {value: 6.0e-7, unit: m^2/V, source: "Table 1 K_V2 (exhausting pressure)"}
 
+sensor:
+  # 2.1: "The position signal and the pressure signals were read via a personal computer through
+  # a 12bits Analog to Digital converter (ADC)"; the sensor's accuracy is "less than 0.5% F.S."
+  # (a static error this model does not have); the position "was recorded at the interval of
+  # 1,1ms". Not the dissertation's Blue Ox encoder: a conversion held until the next one.
+  model: potentiometer
+  range: {value: 11.811, unit: in, source: "the 300 mm stroke at full scale"}
+  adc_bits: {value: 12, unit: "1", source: "2.1: 12-bit ADC (0.073 mm a count)"}
+  noise: {value: 0.0008, unit: in, source: "chosen: 0.02 mm rms (0.3 count)"}
+  sample_period: {value: 0.001, unit: s, source: "chosen: 1 kHz, the PID's period (the paper records every 1.1 ms)"}
+  seed: {value: 1, unit: "1", source: "noise seed"}
+
 flow_model:
   scfm_per_mass_flow: {value: 302900.0, unit: SCFM*in/(lb*s), source: "unit conversion, as the DNG-50 file (eq 37)"}
 

@@ -29,6 +29,7 @@ from softplc.motion import axis_vectors as L
 from softplc.motion import planner, profiles
 from softplc.motion.cosim import PY_COSIM, numba_cosim
 from softplc.plant.encoder import encoder_reset
+from softplc.plant.potentiometer import pot_reset
 from softplc.plant.equilibrium import rest_state
 from softplc.plant.params import PlantParams
 from softplc.plant.vectors import DX, P1, P2, SPOOL, X, pack_params
@@ -158,7 +159,10 @@ class ServoAxis:
         S[:] = 0.0
         rest = rest_state(self.plant)
         S[X], S[DX], S[P1], S[P2], S[SPOOL] = cfg.x0_in, 0.0, rest.p1_psia, rest.p2_psia, rest.balance_spool_v
-        encoder_reset(S, L.ENC, cfg.x0_in, self.P[L.COUNTS_PER_IN])
+        if self.plant.sensor_model == "potentiometer":  # the plant file's A/D sensor
+            pot_reset(S, L.ENC, cfg.x0_in, t_ns // self.dt_ns, self.P)
+        else:
+            encoder_reset(S, L.ENC, cfg.x0_in, self.P[L.COUNTS_PER_IN])
         x_counts = float(S[L.ENC_POS_IN])
         S[L.X_CMD_IN] = S[L.C_X_PREV_IN] = S[L.C_X_NEXT_IN] = x_counts  # until the first coarse update
         ring_len = self.delay_updates + max(int(self.P[L.VEL_WINDOW_UPDATES]), self._avg_updates(60.0)) + 2

@@ -11,7 +11,8 @@ plant step `n` runs, in SIM8's order (Appendix A main loop):
            + OutputOffset + FrictionCompensation·sign(ẋ_cmd), clamped ±10 V, 16-bit DAC;
    Kvf is a fraction here (the AXIS attribute is in %); x_fb is the encoder output of the
    previous step, as in SIM8;
-3. the Blue Ox encoder step (1 ms sample, interpolation over the next ms, 0.001 in counts);
+3. the position sensor step: the Blue Ox encoder (1 ms sample, interpolation over the next ms,
+   0.001 in counts), or the plant file's A/D sensor (`plant.potentiometer`: conversions held);
 4. every SAMPLE_STEPS a trace row (axis_vectors.TRACE_COLUMNS; Q1, Q2 are the flows of the step just
    taken, as SIM8 records dm1, dm2).
 
@@ -89,7 +90,8 @@ from softplc.motion.planner import A0, T0, V0, X0
 from softplc.plant import cylinder
 from softplc.plant.cylinder import euler_step
 from softplc.plant.encoder import encoder_step
-from softplc.plant.vectors import DX, P1, P2, STOP, X
+from softplc.plant.potentiometer import pot_step
+from softplc.plant.vectors import DX, P1, P2, SENSOR_MODEL, SENSOR_POTENTIOMETER, STOP, X
 
 
 @jitable
@@ -178,6 +180,7 @@ def run(S, P, segs, ring, trace, n0: int, n_steps: int, row0: int):
     h_s = dt_s / substeps
     servo, sample = int(P[SERVO_STEPS]), int(P[SAMPLE_STEPS])
     enc_steps, cpi = P[ENC_STEPS], P[COUNTS_PER_IN]
+    analog = P[SENSOR_MODEL] == SENSOR_POTENTIOMETER
     row = row0
     rows = trace.shape[0]
     for k in range(n_steps):
@@ -202,7 +205,10 @@ def run(S, P, segs, ring, trace, n0: int, n_steps: int, row0: int):
             S[AT_STOP] = 0.0
         if n % servo == 0:
             servo_update(S, P, segs, ring, n, dt_s)
-        encoder_step(S, ENC, S[X], enc_steps, cpi)
+        if analog:
+            pot_step(S, ENC, S[X], n, P)
+        else:
+            encoder_step(S, ENC, S[X], enc_steps, cpi)
         if n % sample == 0:
             record(S, P, ring, trace, row, n * dt_s)
             row += 1

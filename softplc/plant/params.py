@@ -215,7 +215,7 @@ def _adc_bits(v: float) -> str | None:
 
 
 def _seed(v: float) -> str | None:
-    return None if float(v).is_integer() and 0 <= v < 2**63 else "must be a whole number >= 0"
+    return None if float(v).is_integer() and 0 <= v < 2**31 else "must be a whole number from 0 to 2147483647"
 
 
 def _polytropic(v: float) -> str | None:
@@ -496,6 +496,11 @@ def _cross_checks(doc: YMap, n: dict[str, float], errors: ErrorCollector) -> Non
     if friction <= n.keys() and n["friction.coulomb"] > n["friction.stiction"]:  # Stribeck / LuGre: Fc <= Fs
         errors.add("friction.coulomb must not exceed friction.stiction (the Stribeck curve falls "
                        "from the static to the Coulomb force)", loc("friction", "coulomb"))
+    if {"sensor.sample_period", "integration.time_step"} <= n.keys():
+        steps = n["sensor.sample_period"] / n["integration.time_step"]
+        if steps < 1.0 - 1e-9 or abs(steps - round(steps)) > 1e-6:
+            errors.add(f"sensor.sample_period = {n['sensor.sample_period']:g} s must be a whole number of "
+                       f"integration.time_step ({n['integration.time_step']:g} s)", loc("sensor", "sample_period"))
     # solenoids: drop-out below pull-in; regulators between atmosphere and supply
     if {"valve.pull_in", "valve.drop_out"} <= n.keys() and n["valve.drop_out"] >= n["valve.pull_in"]:
         errors.add(f"valve.drop_out = {n['valve.drop_out']:g} must be below valve.pull_in = "

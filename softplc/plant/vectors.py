@@ -33,6 +33,10 @@ VALVE_MPYE5, VALVE_PAIR_3_2, VALVE_SOLENOID = 0.0, 1.0, 2.0
 VALVE_MODELS = {"mpye5": VALVE_MPYE5, "proportional_3_2_pair": VALVE_PAIR_3_2,
                 "solenoid_fill_exhaust": VALVE_SOLENOID}
 
+# ---- position sensors (the SENSOR_MODEL parameter) ----
+SENSOR_ENCODER, SENSOR_POTENTIOMETER = 0.0, 1.0
+SENSOR_MODELS = {"encoder": SENSOR_ENCODER, "potentiometer": SENSOR_POTENTIOMETER}
+
 # ---- parameter vector ----
 (
     P_ATM, P_SUPPLY, TEMP, GRAV, KAPPA, R_GAS,
@@ -67,8 +71,13 @@ VALVE_MODELS = {"mpye5": VALVE_MPYE5, "proportional_3_2_pair": VALVE_PAIR_3_2,
     SOL_TAU_COIL, SOL_TAU_TRAVEL,  # coil current and armature travel time constants (s)
     SOL_PULL_IN, SOL_DROP_OUT,  # armature pull-in and drop-out current (fractions of steady current)
     POLYTROPIC,                # the chambers' polytropic index n (eqs 28-29; = KAPPA unless given)
+    # position sensor (appended; docs/plant.md "Sensors"); unused slots are 0
+    SENSOR_MODEL,              # SENSOR_ENCODER / SENSOR_POTENTIOMETER
+    POT_STEPS,                 # plant steps per A/D conversion
+    POT_IN_PER_COUNT, POT_FULL_SCALE,  # the A/D's step (in) and top count (2^bits - 1)
+    POT_NOISE_IN, POT_SEED,    # the reading's noise (in rms) and its seed
     PARAM_SIZE,
-) = range(75)
+) = range(81)
 
 IN2_PER_M2 = 1.0 / 0.0254 ** 2
 MM2_PER_IN2 = 25.4 ** 2
@@ -81,6 +90,12 @@ def pack_params(p: PlantParams, stop_in: float) -> np.ndarray:
         p.p_atm_psia, p.p_supply_psia, p.temperature_r, p.gravity_in_s2)
     v[KAPPA], v[R_GAS] = p.specific_heat_ratio, p.gas_constant_in2_s2r
     v[POLYTROPIC] = p.chamber_polytropic_index
+    v[SENSOR_MODEL] = SENSOR_MODELS[p.sensor_model]
+    if p.sensor_model == "potentiometer":
+        v[POT_STEPS] = max(1, round(p.pot_sample_period_s / p.dt_s))
+        v[POT_FULL_SCALE] = float((1 << p.pot_adc_bits) - 1)
+        v[POT_IN_PER_COUNT] = p.pot_range_in / v[POT_FULL_SCALE]
+        v[POT_NOISE_IN], v[POT_SEED] = p.pot_noise_in, float(p.pot_seed)
     v[A1], v[A2], v[A_ROD] = p.area_blind_in2, p.area_rod_side_in2, p.area_rod_in2
     v[STROKE], v[STOP] = p.stroke_in, stop_in
     v[VX1], v[VX2] = p.dead_volume_blind_in3, p.dead_volume_rod_in3

@@ -47,6 +47,7 @@ from softplc.apps.experiments.seed002_protocol import (
     PA_PER_PSI,
     PAPER_MOVE_MM,
     PROGRAM,
+    PAPER_MODEL,
     PROJECT,
     SUPPLIES_BAR,
     TARGET_MM,
@@ -245,6 +246,7 @@ def run_one(job: Job) -> tuple[dict, np.ndarray, float]:
         "load_kg": case.load_kg,
         "supply_bar": case.supply_bar,
         "supply_psia": round(params.p_supply_psia, 6),
+        "plant": Path(job.rig).name,
         "x0_mm": x0,
         "target_mm": TARGET_MM,
         **step_metrics(trace, x0, TARGET_MM),
@@ -282,7 +284,9 @@ def run_seed002(out_dir: str | Path, gains: str | list[str] | None = None, loads
     out = Path(out_dir)
     common.make_out_dir(out, "traces")
     todo = cases(gain_list, load_list, supply_list)
-    work = [Job(c, project, str(rig), float(duration_s), str(out / "traces")) for c in todo]
+    paper_model = str(shipped(PAPER_MODEL)) if plant is None else str(rig)
+    work = [Job(c, project, paper_model if c.gains == "simulation" else str(rig), float(duration_s), str(out / "traces"))
+            for c in todo]
     bar = common.Progress(len(work), common.progress_stream(progress), name="seed002")
     results, traces, host_s = [], {}, {}
     wall0 = time.perf_counter()
@@ -295,6 +299,7 @@ def run_seed002(out_dir: str | Path, gains: str | list[str] | None = None, loads
         bar.step(f"{row['gains']} {row['load_kg']:g} kg {row['supply_bar']:g} bar ({seconds:.2f} s)")
 
     meta = {"command": command, "jobs": min(jobs, len(work)), "project": project, "plant": str(rig),
+            "paper_model": paper_model,
             "host_s": host_s, "duration_s": float(duration_s), "gains": gain_list}
 
     def finish(mapper) -> None:

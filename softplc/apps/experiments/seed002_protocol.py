@@ -6,6 +6,10 @@ report (`seed002_report`) share.
 from __future__ import annotations
 
 PROJECT = "examples/seed002_pid.yaml"
+#: the plant each gain set is run on without --plant: the simulation gains on the paper's own
+#: simulation model (static valves, exact position: §4.1), the experimental ones on the rig file
+#: the project names (its valve lag and 12-bit ADC: §2.1, §4.2)
+PAPER_MODEL = "plant/seed002_paper_model.yaml"
 PROGRAM = "PID"
 TASK = "PidTask"
 INTERFACE_TAGS = ("PidGainSet", "PidSetpointMm", "PidKp", "PidKi", "PidKd")

@@ -170,21 +170,21 @@ def differences(results: list[dict]) -> list[str]:
     sim = index.get(("simulation", BASE_LOAD_KG, BASE_SUPPLY_BAR))
     if sim is not None:
         settles = sim["settling_time_s"] is not None
-        L += [("- **Simulation gains.** " + (
-            f"Settled within ±{sim['band_mm']:g} mm at {_f(sim['settling_time_s'])} s, overshoot {_f(sim['overshoot_mm'], 1)} mm. " if settles else
-            f"In softplc the loop does not settle: u swings between its limits (up to {_f(sim['u_max_v'], 1)} V) at the "
-            f"derivative term's pace, the piston passes the target by up to {_f(sim['overshoot_mm'], 1)} mm and ends "
-            f"{_f(-sim['final_error_mm'], 1)} mm beyond it on average, {_f(sim['final_ripple_mm'], 1)} mm peak-to-peak. ") +
+        L += [(f"- **Simulation gains** (on `{sim.get('plant')}`). " + (
+            f"Settled within ±{sim['band_mm']:g} mm at {_f(sim['settling_time_s'])} s, 90 % of the move at "
+            f"{_f(sim['t90_s'])} s against the paper's 0.55 s to the target, overshoot {_f(sim['overshoot_mm'], 1)} mm, "
+            f"final error {_f(-sim['final_error_mm'], 2)} mm beyond the target ({_f(sim['final_error_pct'], 2)} %, the "
+            "paper's 0.1 %). " if settles else
+            f"The loop does not settle: u swings up to {_f(sim['u_max_v'], 1)} V, the piston passes the target by up to "
+            f"{_f(sim['overshoot_mm'], 1)} mm, {_f(sim['final_ripple_mm'], 1)} mm peak-to-peak at the end. ") +
             "Kd = 0.0098 V per mm/s is velocity feedback of 9.8 V per m/s: Kd·v equals Kp·e at v = (Kp/Kd)·e, 0.57 m/s at "
-            "200 mm of error, so the derivative dominates the whole approach. On this rig the pneumatic spring of the 1 mm "
-            "dead volumes is stiff and the moving mass light, so that loop is fast, and here it closes through lags the paper's "
-            "simulation (eqs 1-19, Runge-Kutta at 1.3 ms) need not have: the valve's 2 ms spool lag (`spool_time_constant`, "
-            "chosen: eqs 1-6 are static), the position sensor's 1 ms update with 1 ms interpolation, and the ladder's 1 ms "
-            "sampling. These are the plant file's and the motion module's choices, not the paper's, and the spool lag is the "
-            "most uncertain of them; the controller was not retuned. `python docs/seed002_lag_check.py` shows the dependence: "
-            "with the exact position sampled every 1.3 ms and u applied at once, the same gains oscillate with the 2 ms spool "
-            "lag and settle without it (though still well after 0.55 s); in softplc's loop they oscillate even with a 0.1 ms "
-            "spool lag, the sensor's delay being enough.")]
+            "200 mm of error, so the derivative sets the whole approach, and how fast it is depends on the friction and "
+            "flow the paper does not print. The paper simulated its own model, so without `--plant` these gains run on "
+            "plant/seed002_paper_model.yaml: the rig with static valves (eqs 1-6 have no dynamics; 0.1 ms) and the exact "
+            "position (no ADC, no noise). On the rig file (2 ms valve lag, 12-bit ADC with 0.02 mm noise: "
+            "`--plant plant/seed002_rig.yaml --gains simulation`) the same gains chatter and do not settle: one A/D count "
+            "(0.073 mm) a millisecond is 0.72 V of derivative, which kicks the valves out of their dead zone - the reason, "
+            "in the model at least, that the paper's experiment used a Kd 78 times smaller.")]
     exp = index.get(("experimental", BASE_LOAD_KG, BASE_SUPPLY_BAR))
     if exp is not None:
         L += [(f"- **Steady error.** With the experimental gains the piston stops {_f(exp['final_error_mm'], 1)} mm "
@@ -203,7 +203,7 @@ def differences(results: list[dict]) -> list[str]:
                    + ("The light load is braked by the rod chamber's rising pressure and stalls short of 90 % (a staircase "
                       "approach); a heavier one carries its momentum through, reaches 90 % sooner, then overshoots and oscillates "
                       "about the target: with Kd = 0.000125 the loop has almost no damping but the friction's. "
-                      if g == "experimental" else "With these gains every load runs into the oscillation above. ")
+                      if g == "experimental" else "")
                    + "The paper's rise times are of its experiment, whose piston also 'remains at the original position' for the "
                    "first 0.15 s (the model starts at once: vented chambers, 1 mm dead volumes). The LuGre parameters (σ1 = √(σ0·M) "
                    "chosen at 0.5 kg) are kept for every load.")]
@@ -231,7 +231,8 @@ def write_report(results: list[dict], traces: dict, out_dir: Path, meta: dict, m
     L = ["# Seed 002: PID with two 3/2 proportional valves", ""]
     L += [f"Command: `{meta.get('command') or 'softplc experiment seed002'}`  ",
           f"{len(results)} runs of {meta.get('duration_s', 0):g} s in **{meta.get('wall_s', 0):.1f} s wall** on {meta.get('jobs', 1)} worker process(es).  ",
-          f"Controller: `{meta.get('project')}` (ladder/seed002_pid.yaml in a 1 ms periodic task). Rig: `{meta.get('plant')}`.", "",
+          f"Controller: `{meta.get('project')}` (ladder/seed002_pid.yaml in a 1 ms periodic task). Rig: `{meta.get('plant')}`; "
+          f"the simulation gains on `{meta.get('paper_model')}` (the paper's simulation model).", "",
           ("Results: `results.json` (one row per run, sorted by gain set, load, supply; the same bytes for any `--jobs`); "
           "traces: `traces/<gains>_<load>kg_<supply>bar.csv` (columns t, x, dx, x_com, dx_com, P1, P2, Q1, Q2, V_com, x_plc; "
           "in, in/s, psia, SCFM, V; V_com is u)."), ""]

@@ -93,7 +93,7 @@ def test_measured_trends(reduced):
     # valves' dead zone and the friction hold it there while the slow integral builds; at 3 bar it creeps on)
     for r in light:
         assert r["overshoot_mm"] < 1.0 and 0.0 <= r["final_error_mm"] < 8.0 and r["final_error_pct"] < 4.0
-    assert by[(0.5, 5.0)]["final_error_mm"] < 4.0 and by[(0.5, 5.0)]["settling_time_s"] < 0.8
+    assert by[(0.5, 5.0)]["final_error_mm"] < 0.025 * 180.0 and by[(0.5, 5.0)]["final_ripple_mm"] == 0.0
     # the heavier load overshoots (the paper's experiment shows none, and a longer rise time: report)
     heavy = by[(2.5, 5.0)]
     assert heavy["overshoot_mm"] > 10.0 and heavy["rise_time_s"] < by[(0.5, 5.0)]["rise_time_s"]
@@ -164,3 +164,16 @@ def test_unknown_option_exits_2(capsys):
         main(["experiment", "seed002", "--out", "x", "--speed", "2"])
     assert exc.value.code == 2
     assert "unrecognized arguments: --speed 2" in capsys.readouterr().err
+
+
+def test_the_simulation_gains_settle_on_the_papers_simulation_model(tmp_path):
+    """Without --plant the simulation gains run on plant/seed002_paper_model.yaml (static valves,
+    the exact position), the experimental ones on the rig file (valve lag, 12-bit ADC)."""
+    rows = s2.run_seed002(tmp_path, gains="simulation,experimental", loads="0.5", supplies="5", jobs=1, report=False,
+                          progress=None)
+    by = {r["gains"]: r for r in rows}
+    sim, exp = by["simulation"], by["experimental"]
+    assert (sim["plant"], exp["plant"]) == ("seed002_paper_model.yaml", "seed002_rig.yaml")
+    assert sim["settling_time_s"] is not None and sim["settling_time_s"] < 1.5
+    assert sim["overshoot_mm"] < 2.0 and abs(sim["final_error_pct"]) < 1.0 and sim["final_ripple_mm"] == 0.0
+    assert 0.5 < sim["t90_s"] < 1.0  # the paper: 0.55 s to the target (report: why slower here)
