@@ -38,7 +38,7 @@ VERTICAL_KPA = (310, 370)
 VERTICAL_DC_MIN = {"down": 25.0, "up": 36.0}  # extending = down (payload below), retracting = up
 # The DC_MIN sweep (the limit cycle vs the sluggish response): no load, each pressure, all six
 # moves of Tables 4-5 at each DC_MIN (one move alone is too chaotic a measure: stick-slip)
-SWEEP_DC_MIN = (0.0, 20.0, 27.5, 30.0, 35.0, 40.0, 50.0, 60.0, 80.0, 100.0)
+SWEEP_DC_MIN = (0.0, 20.0, 27.5, 30.0, 35.0, 37.5, 40.0, 50.0, 60.0, 80.0, 100.0)  # with Table 8's 30, 37.5, 50
 
 # The paper's final errors (mm), Tables 4-7; the tables' column heads print 103/207/310 kPa,
 # the text's pressures are 207/310/414 kPa: the columns are taken in that order.

@@ -69,9 +69,20 @@ def sweep_stats(rows: list[dict]) -> dict[int, list[dict]]:
     return out
 
 
-def best_dc_min(stats: list[dict]) -> float:
-    """The DC_MIN with the smallest mean |final error| + mean limit cycle (both mm)."""
-    return min(stats, key=lambda s: s["mean_abs_error_mm"] + s["mean_cycle_mm"])["dc_min"]
+def tradeoff_rows(stats: dict[int, list[dict]]) -> list[list[str]]:
+    """Per pressure: mean |error| / mean cycle (mm) at Table 8's DC_MIN, under the no-flow limit
+    (20 %) and at 80-100 %."""
+    def cell(rows: list[dict]) -> str:
+        if not rows:
+            return "-"
+        return (f"{float(np.mean([r['mean_abs_error_mm'] for r in rows])):.2f} / "
+                f"{float(np.mean([r['mean_cycle_mm'] for r in rows])):.2f}")
+    out = []
+    for kpa, st in stats.items():
+        table8 = P.DC_MIN[(kpa, 0.0)]
+        out.append([f"{kpa} kPa", f"{table8:g} %", cell([r for r in st if r["dc_min"] == table8]),
+                    cell([r for r in st if 0.0 < r["dc_min"] < 25.0]), cell([r for r in st if r["dc_min"] >= 80.0])])
+    return out
 
 
 def plot_sweep(stats: dict[int, list[dict]], path: Path) -> None:
@@ -207,8 +218,10 @@ def write_report(out: Path, rows: list[dict], params: PlantParams, *, command: s
                   "The paper: too small a DC_MIN and \"the response time and accuracy of the controller will suffer\", "
                   "too large and \"the system can limit cycle about the desired position\"; below 25 % the valve passes "
                   "no air, so without DC_MIN the dead band is +-2 mm (25 % / 12.5 %/mm).", "",
-                  *common.table(["blind end", "Table 8 DC_MIN", "softplc: best DC_MIN (least mean |error| + cycle)"],
-                                [[f"{kpa} kPa", f"{P.DC_MIN[(kpa, 0.0)]:g} %", f"{best_dc_min(st):g} %"] for kpa, st in stats.items()]), ""]
+                  "Mean |final error| / mean limit cycle (mm) over the six moves; one deterministic run each, and "
+                  "stick-slip makes neighbouring DC_MIN values differ more than a trend would (the tables below).", "",
+                  *common.table(["blind end", "Table 8 DC_MIN", "at Table 8's DC_MIN", "at 20 % (under the no-flow limit)", "at 80-100 %"],
+                                tradeoff_rows(stats)), ""]
         for kpa, st in stats.items():
             body = [[f"{s['dc_min']:g} %", f"{s['mean_abs_error_mm']:.2f}", f"{s['worst_mm']:.2f}",
                      f"{s['within_band']}/{s['n']}", f"{s['mean_cycle_mm']:.2f}", f"{s['reached_band']}/{s['n']}"] for s in st]

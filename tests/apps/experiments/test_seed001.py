@@ -95,3 +95,16 @@ def test_command_line_errors_are_one_line(tmp_path):
     run = subprocess.run([sys.executable, "-m", "softplc", "experiment", "seed001", "--out", str(blocker / "o"), "--groups", "vertical"],
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 2 and "--out" in run.stderr and "Traceback" not in run.stderr, run.stderr
+
+
+def test_at_310_kpa_the_table_8_dc_min_positions_within_the_papers_band(tmp_path):
+    """Tables 4-5 at 310 kPa, no load, DC_MIN 37.5 %: the six moves end within +-0.2 mm (the
+    paper: -0.00 to +0.11 mm there, 0.19 mm at worst over the tables). At 207 and 414 kPa the model
+    positions worse (report.md)."""
+    (tmp_path / "traces").mkdir()
+    jobs = [(c, PROJECT, RIG, tmp_path) for c in S.cases(["no_load"]) if c.blind_kpa == 310]
+    rows = []
+    run_jobs(jobs, S.run_one, 2, rows.append, lambda mapper: None)
+    assert len(rows) == 6
+    for r in rows:
+        assert abs(r["final_error_mm"]) <= 0.2 and r["time_to_band_s"] is not None, r
