@@ -211,7 +211,7 @@ class ModbusClientDevice(FieldbusDevice):
             if (e.type == "BOOL") != (t is BOOL):
                 errors.append(SourceError(f"{e.label}: type {e.type} does not suit tag '{e.tag}' of type {t.name}", e.where("type") if "type" in e.value_locs else e.where("tag")))
                 continue
-            if slots[0].tag.alias:
+            if slots[0].tag.alias and e.direction == "input":  # sent out, a mirror is fine (a PWM point's tags)
                 errors.append(SourceError(f"{e.label}: tag '{slots[0].tag.name}' already mirrors I/O point {slots[0].tag.alias}; bind a point or another tag", e.where("tag")))
                 continue
             try:
