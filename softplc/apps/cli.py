@@ -196,6 +196,9 @@ def cmd_run(args) -> int:
                       f"hard-stop hits {int(axis.S[STOP_HITS])}")
             elif links:
                 print(f"{axis.name}: no RMS figures: the drive link was never up during the run")
+    for module in ctl.modules:
+        if (line := module.summary()) is not None:
+            print(line)
     for rec in ctl.faults.records[:20]:
         print(rec)
     extra = sum(ctl.faults.counts.values()) - min(20, len(ctl.faults.records))

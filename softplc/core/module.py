@@ -44,6 +44,10 @@ class Module:
     def step(self, t_ns: int) -> None:
         """One period ending at `t_ns`."""
 
+    def summary(self) -> str | None:
+        """One line for the end of `softplc run` (None: nothing to say)."""
+        return None
+
     # -- connections (`core.links`): none for a module that talks to no network ---------------
     def start_links(self) -> None:
         """Start connecting (before the first scan, so a run can wait for its links)."""

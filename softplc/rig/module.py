@@ -133,6 +133,12 @@ class SolenoidRig(Module):
             self.trace.append((t_ns / 1e9, p.x_in, p.dx_in_s, p.p1_psia, p.p2_psia, counts,
                                *(float(c) for c in self._levels), p.valve_openings[2]))
 
+    def summary(self) -> str:
+        p = self.plant
+        return (f"{self.name}: rod at {p.x_in * 25.4:.3f} mm (the potentiometer reads {self._reading[0]} counts, "
+                f"{self._reading[0] * self.sensor.in_per_count * 25.4:.3f} mm), P1 {p.p1_psia:.1f} psia, P2 {p.p2_psia:.1f} psia"
+                + (f"; {self.fault}" if self.fault else ""))
+
     def _publish(self) -> None:
         if self._image is not None:
             for index, value in zip(self._points, self._reading):

@@ -66,6 +66,7 @@ def test_run_and_profile_work_from_the_command_line(tmp_path):
     run = subprocess.run([sys.executable, "-m", "softplc", "run", str(EXAMPLE), "--for", "1"],
                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
+    assert "Rig: rod at " in run.stdout and "counts" in run.stdout  # the rig's line at the end
     prof = subprocess.run([sys.executable, "-m", "softplc", "profile", str(EXAMPLE), "--for", "1", "--out", str(tmp_path / "p")],
                           capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert prof.returncode == 0, prof.stderr
