@@ -116,3 +116,11 @@ def test_experiments_from_an_empty_directory(installed):
     assert [(r["controller"], r["param"]) for r in rows] == [("pi", 10.0), ("vsc", 10.0), ("fuzzy", 10.0)]
     assert all(Path(r["project"]).is_relative_to(bin_dir.parent) for r in rows)  # the wheel's programs, not a checkout's
     assert (work / "c7" / "report.md").is_file()
+    # the seed rigs: the rig add-on (PWM module, solenoid rig) and the paper-model plant file, shipped
+    _run([bin_dir / "softplc", "experiment", "seed001", "--groups", "vertical", "--out", "s1"], work, _env(work))
+    s1 = json.loads((work / "s1" / "results.json").read_text(encoding="utf-8"))
+    assert len(s1) == 6 and all(r["major_faults"] == 0 for r in s1)
+    _run([bin_dir / "softplc", "experiment", "seed002", "--gains", "simulation", "--loads", "0.5", "--supplies", "5",
+          "--out", "s2"], work, _env(work))
+    s2 = json.loads((work / "s2" / "results.json").read_text(encoding="utf-8"))
+    assert [r["plant"] for r in s2] == ["seed002_paper_model.yaml"]
