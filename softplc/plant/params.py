@@ -7,10 +7,13 @@ mistakes are collected and raised together as `SourceErrors` naming FILE:LINE:CO
 
 The `friction` section may name its model, `model: sim8 | stribeck | lugre` (sim8 when absent);
 each model has its own parameter set (`_FRICTION_SCHEMA`, docs/plant.md "Friction models").
-So may the `valve` section, `model: mpye5 | proportional_3_2_pair` (mpye5 when absent,
-`_VALVE_SCHEMA`, docs/plant.md "Valve models"); the `plumbing` section and
-`flow_model.isa_constant` belong to the mpye5 only.  `payload.inclination` (deg, optional, 90 =
-vertical with the payload below the rod when absent) scales the weight term.
+So may the `valve` section, `model: mpye5 | proportional_3_2_pair | solenoid_fill_exhaust` (mpye5
+when absent, `_VALVE_SCHEMA`, docs/plant.md "Valve models"); the `plumbing` section and
+`flow_model.isa_constant` belong to the mpye5 only.  The optional `sensor` section is `model:
+encoder` (the default: the axis's Blue Ox encoder) or `potentiometer` (an A/D position sensor,
+`_SENSOR_SCHEMA`).  `payload.inclination` (deg, optional, 90 = vertical with the payload below
+the rod when absent) scales the weight term; `cylinder.polytropic_index` (optional, the specific
+heat ratio when absent: adiabatic) is the chambers' n.
 
 `base: OTHER.yaml` (relative to the file) composes a rig from another file: its sections are
 laid on the base's key by key, so a variant states only what differs (docs/plant.md).
