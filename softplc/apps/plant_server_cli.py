@@ -208,7 +208,11 @@ def say(text: str) -> None:
 def main(args) -> int:
     """`softplc plant-server PLANT.yaml --modbus HOST:PORT | --can socketcand:HOST:PORT[:CH] | --can-hub HOST:PORT ...`"""
     addrs = check_options(args)
-    plant = load_plant_params(args.plant or DEFAULT_PARAMS_PATH)
+    plant_path = args.plant or DEFAULT_PARAMS_PATH
+    plant = load_plant_params(plant_path)
+    if plant.valve_model == "solenoid_fill_exhaust":  # a drive serves a servo axis's voltage input
+        raise SoftPLCError(f"plant-server: {plant_path}: valve model solenoid_fill_exhaust takes coil commands, "
+                           "not a drive's voltage (run it as a `rigs:` entry of a project)")
     cfg = load_axis_config(args.axis_config, args.axis)
     stop = getattr(args, "stop", None)  # cli.main's signals.StopRequest
 

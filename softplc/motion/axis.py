@@ -116,6 +116,9 @@ def filter_alpha(bandwidth_hz: float, period_s: float, kind: str) -> float:
 
 class ServoAxis:
     def __init__(self, config: AxisConfig, plant: PlantParams, use_numba: bool | None = None):
+        if plant.valve_model == "solenoid_fill_exhaust":
+            raise ValueError("plant: the solenoid valves take coil commands, not a servo axis's voltage: "
+                             "put this plant in a `rigs:` entry with a `pwm:` module (docs/project-format.md)")
         self.config = config
         self.name = config.name
         self.plant = plant

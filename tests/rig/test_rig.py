@@ -104,3 +104,19 @@ def test_project_mistakes_are_located(tmp_path, old, new, needle, message):
 def test_a_rig_on_a_proportional_valve_plant_is_refused(tmp_path):
     _, text, _ = _project(tmp_path, "seed001_rig.yaml\n", "festo_dng50_mpye5.yaml\n")
     assert "rig 'Rig': a solenoid rig needs valve model solenoid_fill_exhaust, not mpye5" in text
+
+
+def test_a_solenoid_plant_is_refused_where_a_voltage_drives_it(tmp_path):
+    """An M02AE axis or a networked drive serves a valve voltage: the solenoid rig is refused with a
+    located error (exit 2), not run with nothing moving it."""
+    project = tmp_path / "axis.yaml"
+    project.write_text(
+        f"controller: {{name: Bad}}\nplant: {shipped('plant/seed001_rig.yaml')}\naxes:\n  Axis1: {{x0_in: 0.5}}\n"
+        "tasks:\n  - {name: T, type: continuous, programs: [P]}\nprograms:\n  P: {main: R, routines: {R: ['NOP();']}}\n",
+        encoding="utf-8")
+    with pytest.raises(SourceErrors) as info:
+        softplc.load(project)
+    assert f"{project}:4:" in str(info.value) and "put this plant in a `rigs:` entry" in str(info.value)
+    run = subprocess.run([sys.executable, "-m", "softplc", "plant-server", str(shipped("plant/seed001_rig.yaml")), "--for", "0.1"],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and "takes coil commands" in run.stderr and "Traceback" not in run.stderr, run.stderr
