@@ -141,7 +141,11 @@ def run_metrics(t: np.ndarray, x_mm: np.ndarray, measured_mm: np.ndarray, start_
     - overshoot_mm: the furthest the rod went past the target, in the direction of travel (>= 0);
     - rise_time_s: 10 % to 90 % of the move (first crossings; None if never);
     - time_to_band_s: the first instant within the +-0.1 mm band; settling_time_s: the instant
-      after which it stays inside (None if outside at the end)."""
+      after which it stays inside (None if outside at the end);
+    - band_skips: how often the rod crossed the whole band between two controller samples (the
+      measured error outside the band on one side, then on the other) - the paper's vertical
+      rig "crosses the tolerance band around the command position in less than one sampling
+      period"."""
     picks = np.searchsorted(t, t[-1] - P.SAMPLE_S * np.arange(P.FINAL_SAMPLES) - 1e-9)
     picks = np.clip(picks, 0, len(t) - 1)
     sign = 1.0 if target_mm >= start_mm else -1.0
@@ -151,6 +155,10 @@ def run_metrics(t: np.ndarray, x_mm: np.ndarray, measured_mm: np.ndarray, start_
     outside = np.flatnonzero(~inside)
     settled = None if not inside[-1] else float(t[outside[-1] + 1] if len(outside) else t[0])
     last = t >= t[-1] - P.CYCLE_WINDOW_S
+    samples = np.searchsorted(t, np.arange(0.0, t[-1], P.SAMPLE_S) - 1e-9)
+    e = measured_mm[np.clip(samples, 0, len(t) - 1)] - target_mm
+    side = np.where(e > P.BAND_MM, 1, np.where(e < -P.BAND_MM, -1, 0))
+    skips = int(np.sum(side[1:] * side[:-1] == -1))
     return {
         "final_error_mm": float(np.mean(measured_mm[picks]) - target_mm),
         "final_error_true_mm": float(np.mean(x_mm[picks]) - target_mm),
@@ -159,6 +167,7 @@ def run_metrics(t: np.ndarray, x_mm: np.ndarray, measured_mm: np.ndarray, start_
         "rise_time_s": None if t10 is None or t90 is None else t90 - t10,
         "time_to_band_s": _first(inside, t),
         "settling_time_s": settled,
+        "band_skips": skips,
     }
 
 

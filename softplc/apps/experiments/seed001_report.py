@@ -211,8 +211,14 @@ def write_report(out: Path, rows: list[dict], params: PlantParams, *, command: s
                 ours = "-" if r is None else f"{_fmt(r['final_error_mm'])} ({_plain(r['limit_cycle_mm'])})"
                 cells.append(f"{P.PAPER_VERTICAL[target][i]:+.2f} / {ours}")
             body.append(cells)
+        skips = {d: sum(r["band_skips"] for r in vertical if r["direction"] == d) for d in ("extend", "retract")}
+        horizontal = [r for r in rows if r["group"] in ("no_load", "load")]
         lines += ["## Table 7: vertical, 310/370 kPa, 1.64 kg (final error, mm)", "",
-                  *common.table(["target", "down (extending): paper / softplc (cycle)", "up (retracting): paper / softplc (cycle)"], body), ""]
+                  *common.table(["target", "down (extending): paper / softplc (cycle)", "up (retracting): paper / softplc (cycle)"], body), "",
+                  f"Band skips (the rod across the whole +-0.1 mm band between two 83 ms samples: the paper's vertical "
+                  f"rig \"moves sufficiently fast as to cross the tolerance band ... in less than one sampling period\"): "
+                  f"vertical {skips['extend']} down, {skips['retract']} up over {len(vertical)} runs; horizontal "
+                  f"{sum(r['band_skips'] for r in horizontal)} over {len(horizontal)} runs.", ""]
     if sweep:
         lines += ["## Table 8 and the DC_MIN trade-off (no load, the six moves of Tables 4-5 per point)", "",
                   "The paper: too small a DC_MIN and \"the response time and accuracy of the controller will suffer\", "

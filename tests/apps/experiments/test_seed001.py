@@ -54,6 +54,9 @@ def test_run_metrics_on_a_known_response():
     assert m["time_to_band_s"] == pytest.approx(0.998, abs=2e-3)
     assert m["settling_time_s"] == pytest.approx(0.998, abs=2e-3)
     assert m["final_error_mm"] - m["final_error_true_mm"] == pytest.approx(0.02)
+    assert m["band_skips"] == 0  # it stays inside the band once there
+    square = 50.0 + 0.5 * np.sign(np.sin(2 * np.pi * 3.0 * t))  # +-0.5 mm at 3 Hz, sampled at 12 Hz
+    assert S.run_metrics(t, square, square, 0.0, 50.0)["band_skips"] >= 40  # every half period crosses it
 
 
 def test_dc_min_too_small_stops_short_and_too_large_limit_cycles(tmp_path):
