@@ -42,6 +42,7 @@ FAULT_BIT_CONNECTION = 8  # a networked drive's connection was lost (softplc.dri
 ERR_EXECUTION_COLLISION, ERR_SERVO_OFF, ERR_SERVO_ON, ERR_AXIS_FAULTED, ERR_PARAMETER = 3, 5, 6, 7, 13
 
 TRACE_ROWS = 4096
+_FAULT, _FAULT_NONE, _RING_POS = L.FAULT, L.FAULT_NONE, L.RING_POS  # (read after every kernel call / GSV)
 
 #: AXIS attributes an SSV can write, with their default (Table 10: the dissertation's PI tuning)
 DEFAULT_GAINS: dict[str, float] = {
@@ -82,6 +83,33 @@ class AxisConfig:
     backend: tuple[str, dict] | None = None  # (axis key, settings) of an add-on that runs the axis (axis_config.AXIS_BACKENDS), e.g. ("drive", {"modbus": "127.0.0.1:5021"})
     loc: Any = None  # where the project file defines it (SourceLocation), for build errors
     value_locs: dict = field(default_factory=dict)  # key -> SourceLocation of its value
+
+
+def _time_then_seq(entry: tuple) -> tuple:
+    return entry[0], entry[1]
+
+
+class GainWrite:
+    """A queued SSV of a gain (`ServoAxis.write_gain`): calling it applies it."""
+
+    __slots__ = ("axis", "name", "value")
+
+    def __init__(self, axis: ServoAxis, name: str, value: float):
+        self.axis, self.name, self.value = axis, name, value
+
+    def __call__(self) -> None:
+        self.axis._apply_gain(self.name, self.value)
+
+
+#: gains stored in the kernel state as written (`ServoAxis._apply_gain`), by their state slot
+_DIRECT_GAIN_SLOTS = {
+    "PositionProportionalGain": L.KP,
+    "PositionIntegralGain": L.KI,
+    "OutputScaling": L.KS,
+    "OutputOffset": L.OFFSET_V,
+    "FrictionCompensation": L.FRICTION_V,
+    "PositionErrorTolerance": L.PE_TOL_IN,
+}
 
 
 class MotionControl:
@@ -142,6 +170,8 @@ class ServoAxis:
         self.P[L.OVERTRAVEL_FAULTS] = 1.0 if config.overtravel_fault else 0.0
         self.S = np.zeros(L.STATE_SIZE)
         self.trace_buffer = np.zeros((TRACE_ROWS, L.TRACE_WIDTH))
+        self._writes = np.zeros((1, 3))  # a queued gain write for the kernel to store: (step, slot, value)
+        self._writes_flat = memoryview(self._writes.reshape(-1))
         self.trace_chunks: list[np.ndarray] = []
         self.recording = True  # keep the 1 ms trace rows (88 bytes per simulated ms)
         self.reset(0)
@@ -165,6 +195,7 @@ class ServoAxis:
         self.ring = np.zeros((ring_len, 2))  # per servo update: feedback position (in), position error (in)
         self.ring[:, 0] = x_counts
         self._ring_view, self._S_view = memoryview(self.ring), memoryview(S)  # fast scalar reads (GSV)
+        self._ring_len = ring_len
         self.n = t_ns // self.dt_ns
         self.state = AXIS_READY
         self.fault_bits = 0
@@ -228,47 +259,81 @@ class ServoAxis:
 
     def _at(self, t_us: float, action: Callable[[], None]) -> None:
         """Queue an effect for the emulated instant t_us (applied in time order, then FIFO)."""
-        t_ns = max(self.t_ns, round(t_us * 1000))
+        t_ns = max(self.n * self.dt_ns, round(t_us * 1000))
         self._seq += 1
-        bisect.insort(self.pending, (t_ns, self._seq, action), key=lambda e: (e[0], e[1]))
+        pending = self.pending
+        if not pending or pending[-1][0] <= t_ns:  # the usual case: later than everything queued
+            pending.append((t_ns, self._seq, action))
+        else:
+            bisect.insort(pending, (t_ns, self._seq, action), key=_time_then_seq)
 
     def write_gain(self, name: str, value: float, t_us: float) -> None:
-        value = float(value)
-        self._at(t_us, lambda: self._apply_gain(name, value))
+        self._at(t_us, GainWrite(self, name, float(value)))
 
     # ---- running -----------------------------------------------------------------------------
     def advance(self, t_ns: int) -> None:
         """Run the kernel up to the last plant step at or before t_ns."""
         if self.plant_fault:
             return
-        target = t_ns // self.dt_ns
-        while self.pending and self.pending[0][0] <= t_ns:
-            when, _, action = self.pending.pop(0)
-            self._run_to(when // self.dt_ns)
+        dt_ns, pending = self.dt_ns, self.pending
+        if len(pending) == 1 and pending[0][0] <= t_ns and type(pending[0][2]) is GainWrite and self._run_gain_write(t_ns // dt_ns):
+            return
+        while pending and pending[0][0] <= t_ns:
+            when, _, action = pending.pop(0)
+            self._run_to(when // dt_ns)
             if self.plant_fault:
                 return
             action()
-        self._run_to(target)
+        self._run_to(t_ns // dt_ns)
 
-    def _run_to(self, n_target: int) -> None:
-        while self.n < n_target:
-            # whole samples' worth of steps, so the trace buffer cannot fill inside a call
-            want = min(n_target - self.n, (TRACE_ROWS - self._rows) * self.sample_steps)
-            if self._kernel is None:
-                self._kernel = numba_cosim()
-            steps, rows = self._kernel.run(self.S, self.P, self.segs, self.ring, self.trace_buffer, self.n, want, self._rows)
-            self.n += steps
-            self._rows += rows
-            if self._rows >= TRACE_ROWS // 2:
-                self._flush()
-            if steps < want:
-                self.plant_fault = f"axis {self.name}: the plant state would become non-finite (NaN/inf) at t = {self.t_s:.6f} s"
-                self.state = AXIS_FAULTED
-                self.fault_bits |= FAULT_BIT_PLANT
-                self.S[L.MODE] = L.MODE_OFF
-                self.S[L.V_OUT_V] = 0.0  # safe output: the valve at its null command
-                self._end_motion(done=False)
-                return
+    def _run_gain_write(self, n_target: int) -> bool:
+        """The one queued effect, a gain write due by step n_target, stored by the kernel at its
+        plant step within one run to n_target: the same state, step for step, as a run to the
+        write's step, the write, a run on (the usual SSV of a periodic task). False (nothing done)
+        for a gain the kernel cannot store as it is, a write due at a step already run, or one at
+        or after the end of the motion in process (a run per write would see that end before a
+        fault later in the run)."""
+        when, _, write = self.pending[0]
+        slot = _DIRECT_GAIN_SLOTS.get(write.name, -1)
+        step = when // self.dt_ns
+        if slot < 0 or step <= self.n or (self.active is not None and step * self.plant.dt_s >= self.active_done_s):
+            return False
+        del self.pending[0]
+        w = self._writes_flat
+        w[0], w[1], w[2] = step, slot, write.value
+        self._run_to(n_target, self._writes, 1)
+        if self.n >= step:
+            self.gains[write.name] = write.value  # the controller side; the kernel stored the slot
+        return True
+
+    def _run_to(self, n_target: int, writes: np.ndarray | None = None, n_writes: int = 0) -> None:
+        if writes is None:
+            writes = self._writes
+        n = self.n
+        if n < n_target:
+            kernel = self._kernel
+            if kernel is None:
+                kernel = self._kernel = numba_cosim()
+            run, S, P, segs, ring, buffer, per_row = kernel.run, self.S, self.P, self.segs, self.ring, self.trace_buffer, self.sample_steps
+            while n < n_target:
+                # whole samples' worth of steps, so the trace buffer cannot fill inside a call
+                rows0 = self._rows
+                room = (TRACE_ROWS - rows0) * per_row
+                want = min(n_target - n, room)
+                steps, rows = run(S, P, segs, ring, buffer, n, want, rows0, writes, n_writes)
+                n += steps
+                self.n = n
+                self._rows = rows0 + rows
+                if rows0 + rows >= TRACE_ROWS // 2:
+                    self._flush()
+                if steps < want:
+                    self.plant_fault = f"axis {self.name}: the plant state would become non-finite (NaN/inf) at t = {self.t_s:.6f} s"
+                    self.state = AXIS_FAULTED
+                    self.fault_bits |= FAULT_BIT_PLANT
+                    S[L.MODE] = L.MODE_OFF
+                    S[L.V_OUT_V] = 0.0  # safe output: the valve at its null command
+                    self._end_motion(done=False)
+                    return
         self._after_run()
 
     def _flush(self) -> None:
@@ -282,8 +347,8 @@ class ServoAxis:
         return np.concatenate(self.trace_chunks) if self.trace_chunks else np.zeros((0, L.TRACE_WIDTH))
 
     def _after_run(self) -> None:
-        fault = self._S_view[L.FAULT]
-        if fault != L.FAULT_NONE and self.state in (SERVO_CONTROL, DIRECT_DRIVE):
+        fault = self._S_view[_FAULT]
+        if fault != _FAULT_NONE and self.state in (SERVO_CONTROL, DIRECT_DRIVE):
             self.state = AXIS_FAULTED
             self.fault_bits |= FAULT_BIT_POSITION_ERROR if fault == L.FAULT_POSITION_ERROR else FAULT_BIT_OVERTRAVEL
             self._end_motion(done=False)
@@ -300,8 +365,7 @@ class ServoAxis:
     def _reported(self, column: int = 0, ago_updates: int = 0) -> float:
         """What the controller sees: feedback position (column 0) or position error (1),
         `report_delay` (+ ago) servo updates old."""
-        ring = self._ring_view
-        return ring[(int(self._S_view[L.RING_POS]) - 1 - self.delay_updates - ago_updates) % ring.shape[0], column]
+        return self._ring_view[(int(self._S_view[_RING_POS]) - 1 - self.delay_updates - ago_updates) % self._ring_len, column]
 
     def _reported_velocity(self, window: int) -> float:
         window = min(window, self.ring.shape[0] - self.delay_updates - 2)

@@ -1,6 +1,6 @@
 """The co-simulation inner loop: plant, encoder and M02AE servo on one 50 µs step grid.
 
-`run(S, P, segs, ring, trace, n0, n_steps, row0) -> (steps, rows)` works on the plant's own
+`run(S, P, segs, ring, trace, n0, n_steps, row0, writes, n_writes) -> (steps, rows)` works on the plant's own
 `euler_step`; `PY_COSIM` runs it as Python, `numba_cosim()` compiled (`softplc.core.numeric`). Global
 plant step `n` runs, in SIM8's order (Appendix A main loop):
 
@@ -172,14 +172,19 @@ def record(S, P, ring, trace, row: int, t_s: float) -> None:
     trace[row, TR_X_PLC] = x_plc
 
 
-def run(S, P, segs, ring, trace, n0: int, n_steps: int, row0: int):
-    """Run plant steps n0+1 .. n0+n_steps; returns (steps done, trace rows written)."""
+def run(S, P, segs, ring, trace, n0: int, n_steps: int, row0: int, writes, n_writes: int):
+    """Run plant steps n0+1 .. n0+n_steps; returns (steps done, trace rows written). `writes[:n_writes]`
+    are queued state writes (step, slot, value), by step: each is stored once its step is done
+    (those of steps up to n0 are skipped: already applied)."""
     dt_s, substeps = P[DT_S], int(P[SUBSTEPS])
     h_s = dt_s / substeps
     servo, sample = int(P[SERVO_STEPS]), int(P[SAMPLE_STEPS])
     enc_steps, cpi = P[ENC_STEPS], P[COUNTS_PER_IN]
     row = row0
     rows = trace.shape[0]
+    w = 0
+    while w < n_writes and writes[w, 0] <= n0:
+        w += 1
     for k in range(n_steps):
         n = n0 + k + 1
         if n % sample == 0 and row >= rows:
@@ -206,6 +211,9 @@ def run(S, P, segs, ring, trace, n0: int, n_steps: int, row0: int):
         if n % sample == 0:
             record(S, P, ring, trace, row, n * dt_s)
             row += 1
+        while w < n_writes and writes[w, 0] == n:  # an SSV's gain, between two kernel steps
+            S[int(writes[w, 1])] = writes[w, 2]
+            w += 1
     return n_steps, row - row0
 
 

@@ -55,19 +55,23 @@ class M02AE(Module):
         self._publish()
 
     def advance(self, t_ns: int) -> None:
-        moved = False
+        moved = faulted = False
         for axis in self.axes:
             n = axis.n
             axis.advance(t_ns)
-            moved = moved or axis.n != n
+            if axis.n != n:
+                moved = True
+            if axis.plant_fault:
+                faulted = True
         self.t_ns = t_ns
         if moved:
             self._publish()
-        for axis in self.axes:
-            if axis.plant_fault and axis.name not in self._faulted:
-                self._faulted.add(axis.name)
-                self._publish()
-                raise ModuleFault(axis.plant_fault)
+        if faulted:
+            for axis in self.axes:
+                if axis.plant_fault and axis.name not in self._faulted:
+                    self._faulted.add(axis.name)
+                    self._publish()
+                    raise ModuleFault(axis.plant_fault)
 
     def start_links(self) -> None:
         for axis in self.axes:
@@ -84,6 +88,6 @@ class M02AE(Module):
             return
         values = self._image.values
         for axis, points in self._points:
-            S = axis.S
+            S = axis._S_view  # a memoryview of axis.S: its items are Python floats already
             for index, slot in points:
-                values[index] = float(S[slot])
+                values[index] = S[slot]

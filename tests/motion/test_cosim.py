@@ -85,6 +85,40 @@ def test_numba_and_python_kernels_agree(plant_params, control):
     np.testing.assert_allclose(fast, slow, rtol=1e-9, atol=1e-12)
 
 
+def test_a_gain_write_stored_by_the_kernel_is_the_write_between_two_runs(plant_params, control, monkeypatch):
+    """`advance` lets the kernel store a lone queued gain write at its step (one run instead of
+    two): state, trace, gains and motion bits are bit-identical to running up to the write, the
+    write, and on - during a ramp (the motion ends and the position error faults the axis
+    mid-run), with a write every 1 ms scan as a periodic task's SSV."""
+    cfg = AxisConfig("Axis1", report_delay_s=0.0)
+    gains = ("OutputOffset", "PositionProportionalGain", "PositionErrorTolerance", "MaximumSpeed", "OutputFilterBandwidth")
+
+    folded = []
+    real = ServoAxis._run_gain_write
+
+    def scans(fold: bool):
+        monkeypatch.setattr(ServoAxis, "_run_gain_write", (lambda self, n: folded.append(real(self, n)) or folded[-1]) if fold else (lambda self, n: False))
+        ax, mc = ServoAxis(cfg, plant_params), control()
+        ax.execute_mso(control(), 0.0)
+        ax.execute_mam(mc, 10.0, 0, 3.0, 5.0, 50.0, 50.0)
+        seen = []
+        for k in range(1, 2400):
+            t_ns = k * 1_000_000
+            ax.advance(t_ns)
+            name = gains[k % len(gains)]
+            value = {"PositionErrorTolerance": 1e-4 if k > 2000 else 3.5, "OutputOffset": 0.01 * (k % 7)}.get(name, ax.gains[name])
+            ax.write_gain(name, value, t_ns / 1000 + 350.0 + (k % 5) * 25.0)
+            ax.advance(t_ns + 490_000)
+            seen.append((ax.state, ax.fault_bits, dict(ax.gains), list(mc.bools), mc.bools[mc.bits["PC"]]))
+        monkeypatch.undo()
+        return ax.trace(), ax.S.copy(), seen
+
+    (trace_a, s_a, seen_a), (trace_b, s_b, seen_b) = scans(True), scans(False)
+    assert np.array_equal(trace_a, trace_b) and np.array_equal(s_a, s_b) and seen_a == seen_b
+    assert 1000 < folded.count(True) < len(folded)  # most writes stored by the kernel; not the filter's, MaximumSpeed
+    assert [k for k, (*_, pc) in enumerate(seen_a) if pc][:1] == [599] and seen_a[-1][:2] == (AXIS_FAULTED, FAULT_BIT_POSITION_ERROR)
+
+
 def test_modules_can_be_passed_explicitly(motion_project, plant_file):
     path = motion_project(["MSO(Axis1,S);", "XIC(S.DN)MTRJ(Axis1,R,RAMP,10.0,1);"], {"S": MI, "R": MI})
     spec = load_project(path)
