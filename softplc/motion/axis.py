@@ -334,7 +334,8 @@ class ServoAxis:
                     S[L.V_OUT_V] = 0.0  # safe output: the valve at its null command
                     self._end_motion(done=False)
                     return
-        self._after_run()
+        if self._S_view[_FAULT] != _FAULT_NONE or self.active is not None:
+            self._after_run()  # (nothing to do otherwise)
 
     def _flush(self) -> None:
         if self._rows and self.recording:

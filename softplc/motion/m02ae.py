@@ -9,6 +9,8 @@ blows up numerically raises `ModuleFault` once, which the engine turns into a ma
 
 from __future__ import annotations
 
+from operator import itemgetter
+
 from softplc.core.io_image import IOImage
 from softplc.core.module import Module, ModuleFault
 from softplc.core.system_objects import SystemObjects
@@ -27,8 +29,10 @@ class M02AE(Module):
         self.axes = axes
         self.period_ns = min((a.dt_ns for a in axes), default=50_000)
         self._points: list[tuple[ServoAxis, list[tuple[int, int]]]] = []
+        self._blocks: list[tuple[ServoAxis, int, itemgetter]] = []  # per axis: its state, its first point, the slots' getter
         self._faulted: set[str] = set()
         self._image: IOImage | None = None
+        self._single: ServoAxis | None = None  # the only axis, in-process (`advance`'s short path)
 
     def axis(self, name: str | None = None) -> ServoAxis:
         """The axis called `name` (case-insensitive), or the first one."""
@@ -45,7 +49,11 @@ class M02AE(Module):
             objects.register("AXIS", axis.name, axis.attributes(), owner=axis)
             points = [(image.add(axis.name, name, "input", "REAL").index, slot) for name, slot in SENSOR_POINTS]
             self._points.append((axis, points))
+            first = points[0][0]  # the image numbers points in the order they are declared: first, first + 1, ...
+            self._blocks.append((axis, first, itemgetter(*(slot for _, slot in points))))
             axis.attach_status(image, objects)
+        if len(self.axes) == 1 and type(self.axes[0]) is ServoAxis:
+            self._single = self.axes[0]
 
     def reset(self, t_ns: int = 0) -> None:
         super().reset(t_ns)
@@ -55,6 +63,22 @@ class M02AE(Module):
         self._publish()
 
     def advance(self, t_ns: int) -> None:
+        axis = self._single
+        if axis is not None and not axis.plant_fault:  # the usual call: one in-process axis - as below, inline
+            n = axis.n
+            if not axis.pending or axis.pending[0][0] > t_ns:
+                axis._run_to(t_ns // axis.dt_ns)  # (its `advance`, with nothing queued by t_ns)
+            else:
+                axis.advance(t_ns)
+            self.t_ns = t_ns
+            if axis.n != n:
+                _, first, slots = self._blocks[0]
+                self._image.values[first:first + len(SENSOR_POINTS)] = slots(axis._S_view)
+            if axis.plant_fault:
+                self._faulted.add(axis.name)
+                self._publish()
+                raise ModuleFault(axis.plant_fault)
+            return
         moved = faulted = False
         for axis in self.axes:
             n = axis.n
@@ -87,7 +111,5 @@ class M02AE(Module):
         if self._image is None:
             return
         values = self._image.values
-        for axis, points in self._points:
-            S = axis._S_view  # a memoryview of axis.S: its items are Python floats already
-            for index, slot in points:
-                values[index] = S[slot]
+        for axis, first, slots in self._blocks:  # axis._S_view: a memoryview of axis.S (its items are Python floats)
+            values[first:first + len(SENSOR_POINTS)] = slots(axis._S_view)

@@ -247,7 +247,8 @@ class ScanEngine:
         if self.mode != "run":
             self.current_task = None
             return
-        self._input_scan()
+        if self.inputs:
+            self._input_scan()
         seg, off = self.sys["$NOW_US"]
         seg[off] = self.now_ns // 1000
         fs_seg, fs_off = self.sys["S:FS"]
@@ -297,7 +298,7 @@ class ScanEngine:
 
     def _complete(self, task: TaskRuntime) -> None:
         self._advance_modules(self.now_ns)
-        if self.mode == "run":
+        if self.mode == "run" and self.outputs:
             self._output_scan()
         elapsed = (self.now_ns - task.start_ns) / 1000.0
         task.started = False
@@ -315,20 +316,27 @@ class ScanEngine:
             self._stop_count -= 1
 
     def _pick(self) -> TaskRuntime | None:
-        best = None
+        best = best_key = None
+        held = self.now_ns < self._resume_ns
         for t in self.tasks:
-            if self.now_ns < self._resume_ns and t.kind == "continuous" and not t.started:
-                continue  # held after a stall (real time)
-            if t.started or t.ready:
-                key = (t.priority, not t.started, t.release_ns)
-                if best is None or key < best[0]:
-                    best = (key, t)
-        return best[1] if best else None
+            if t.started:
+                key = (t.priority, False, t.release_ns)
+            elif t.ready:
+                if held and t.kind == "continuous":
+                    continue  # held after a stall (real time)
+                key = (t.priority, True, t.release_ns)
+            else:
+                continue
+            if best is None or key < best_key:
+                best, best_key = t, key
+        return best
 
     def run_until(self, t_stop_ns: int) -> None:
         """Advance simulated time to `t_stop_ns`; a scan in progress carries over."""
         if self.realtime and self._wall0 == 0:
             self._wall0 = time.perf_counter_ns() - self.now_ns
+        tasks = self.tasks
+        periodic = [t for t in tasks if t.kind == "periodic"]
         while self.now_ns <= t_stop_ns:
             if self.mode != "run":
                 self._advance_modules(t_stop_ns)
@@ -350,19 +358,20 @@ class ScanEngine:
                         continue
                 self._start_scan(active)
                 continue  # the scan may have faulted; pick again
-            events = [t_stop_ns + 1]
-            if active is not None:
-                events.append(self.now_ns + active.remaining_ns)
-            for t in self.tasks:
-                if t.kind == "periodic":
-                    events.append(t.next_release_ns)
-                if t.started:
-                    events.append(t.start_ns + t.watchdog_ns + 1)
-            if self.sample_period_ns:
-                events.append(self.next_sample_ns)
-            if self._resume_ns > self.now_ns:
-                events.append(self._resume_ns)
-            t_next = min(events)
+            # the next event: the scan on the CPU ends, a release, a watchdog, a trace sample, a resume
+            now = self.now_ns
+            t_next = t_stop_ns + 1
+            if active is not None and now + active.remaining_ns < t_next:
+                t_next = now + active.remaining_ns
+            for t in periodic:
+                t_next = min(t_next, t.next_release_ns)
+            for t in tasks:
+                if t.started and t.start_ns + t.watchdog_ns + 1 < t_next:
+                    t_next = t.start_ns + t.watchdog_ns + 1
+            if self.sample_period_ns and self.next_sample_ns < t_next:
+                t_next = self.next_sample_ns
+            if now < self._resume_ns < t_next:
+                t_next = self._resume_ns
             if t_next > t_stop_ns:
                 if active is not None:
                     active.remaining_ns -= t_stop_ns - self.now_ns
@@ -386,7 +395,7 @@ class ScanEngine:
                 self.major(6, 1, message=f"watchdog {t.watchdog_ns / 1e6:g} ms expired", task=t)
                 return
         for t in self.tasks:
-            if t.kind == "periodic" and t.next_release_ns == now:
+            if t.next_release_ns == now and t.kind == "periodic":
                 t.next_release_ns += t.period_ns
                 if t.started or t.ready:
                     t.overlaps += 1
