@@ -14,6 +14,7 @@ Routines with labels are split into blocks at each `LBL` rung and run inside
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -326,6 +327,7 @@ class ProgramCompiler:
             except CompileError as exc:
                 errors.add(f"{exc.message}: {_quote(rs.text, exc.col)}", rs.loc.shifted(exc.col))
                 continue
+            lines = _drop_dead_rung_stores(lines)
             if has_blocks and block != current_block:
                 body.append(f"if _blk <= {block}:")
                 current_block = block
@@ -341,6 +343,21 @@ class ProgramCompiler:
         )
         self.inits.extend(cg.inits)
         return GeneratedRoutine(routine.name, source, cg.consts)
+
+
+_SETS_RC = re.compile(r"rc = (?!.*\brc\b)")  # an assignment to rc that does not read it
+
+
+def _drop_dead_rung_stores(lines: list[str]) -> list[str]:
+    """A rung's code less two kinds of stores nothing reads (each rung sets rc anew, and nothing
+    after a rung reads what it left there): the opening `rc = True` when the next line sets rc
+    without reading it, and the OR of the legs of a branch that ends the rung (`_o0`, `rc = _o0`)."""
+    if len(lines) > 2 and lines[1] == "rc = True" and _SETS_RC.match(lines[2]):
+        lines = [lines[0]] + lines[2:]
+    if lines[-1] == "rc = _o0":
+        start = len(lines) - 1 - lines[::-1].index("_b0 = rc")  # the last top-level branch: this one
+        lines = lines[:start] + [ln for ln in lines[start:-1] if ln not in ("_o0 = rc", "_o0 = _o0 or rc")]
+    return lines
 
 
 def _type_text(place) -> str:

@@ -17,6 +17,7 @@ Units: inches, in/s, in/s², volts, seconds.
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -89,16 +90,14 @@ def _time_then_seq(entry: tuple) -> tuple:
     return entry[0], entry[1]
 
 
-class GainWrite:
-    """A queued SSV of a gain (`ServoAxis.write_gain`): calling it applies it."""
+class GainWrite(tuple):
+    """A queued SSV of a gain (`ServoAxis.write_gain`), (axis, name, value): calling it applies it.
+    (A tuple: made without a Python-level __init__, once per SSV.)"""
 
-    __slots__ = ("axis", "name", "value")
-
-    def __init__(self, axis: ServoAxis, name: str, value: float):
-        self.axis, self.name, self.value = axis, name, value
+    __slots__ = ()
 
     def __call__(self) -> None:
-        self.axis._apply_gain(self.name, self.value)
+        self[0]._apply_gain(self[1], self[2])
 
 
 #: gains stored in the kernel state as written (`ServoAxis._apply_gain`), by their state slot
@@ -268,7 +267,7 @@ class ServoAxis:
             bisect.insort(pending, (t_ns, self._seq, action), key=_time_then_seq)
 
     def write_gain(self, name: str, value: float, t_us: float) -> None:
-        self._at(t_us, GainWrite(self, name, float(value)))
+        self._at(t_us, GainWrite((self, name, float(value))))
 
     # ---- running -----------------------------------------------------------------------------
     def advance(self, t_ns: int) -> None:
@@ -293,17 +292,17 @@ class ServoAxis:
         for a gain the kernel cannot store as it is, a write due at a step already run, or one at
         or after the end of the motion in process (a run per write would see that end before a
         fault later in the run)."""
-        when, _, write = self.pending[0]
-        slot = _DIRECT_GAIN_SLOTS.get(write.name, -1)
+        when, _, (_, name, value) = self.pending[0]
+        slot = _DIRECT_GAIN_SLOTS.get(name, -1)
         step = when // self.dt_ns
         if slot < 0 or step <= self.n or (self.active is not None and step * self.plant.dt_s >= self.active_done_s):
             return False
         del self.pending[0]
         w = self._writes_flat
-        w[0], w[1], w[2] = step, slot, write.value
+        w[0], w[1], w[2] = step, slot, value
         self._run_to(n_target, self._writes, 1)
         if self.n >= step:
-            self.gains[write.name] = write.value  # the controller side; the kernel stored the slot
+            self.gains[name] = value  # the controller side; the kernel stored the slot
         return True
 
     def _run_to(self, n_target: int, writes: np.ndarray | None = None, n_writes: int = 0) -> None:
@@ -410,7 +409,7 @@ class ServoAxis:
             Attribute("HardStopHits", DINT, get=lambda: int(self._S_view[L.STOP_HITS])),
         ]
         writes = [
-            Attribute(name, REAL, get=(lambda n=name: self.gains[n]), set=(lambda v, t_us, n=name: self.write_gain(n, v, t_us)), timed=True)
+            Attribute(name, REAL, get=(lambda n=name: self.gains[n]), set=functools.partial(self.write_gain, name), timed=True)
             for name in DEFAULT_GAINS
         ]
         return reads + writes

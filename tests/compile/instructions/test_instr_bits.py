@@ -187,6 +187,26 @@ def test_outputs_on_branch_legs_get_the_legs_condition(plc):
     assert (ctl.read("o1"), ctl.read("o2"), ctl.read("o3")) == (0, 0, 0)
 
 
+def test_a_branch_that_ends_a_rung_still_drives_its_legs(plc):
+    """The compiler drops the OR of the legs of a branch that ends a rung (nothing reads it) and a
+    rung's opening `rc = True` that its first instruction overwrites: the legs' outputs, a nested
+    branch's OR inside a leg and the next rung are as before."""
+    tags = {n: "BOOL" for n in ("a", "b", "c", "o1", "o2", "o3", "o4")}
+    ctl = plc(tags, ["XIC(a)[XIC(b)OTE(o1),XIO(b)[XIC(c),XIO(a)]OTE(o2)];", "[OTE(o3),XIC(c)OTE(o4)];"])
+    for a, b, c in [(0, 0, 0), (1, 0, 0), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)]:
+        scan_with(ctl, a=a, b=b, c=c)
+        assert [ctl.read(n) for n in ("o1", "o2", "o3", "o4")] == [a and b, int(a and not b and c), 1, c]
+
+
+def test_dead_rung_stores():
+    from softplc.compile.compiler import _drop_dead_rung_stores as drop
+
+    assert drop(["# rung 0", "rc = True", "rc = B[1]", "_b0 = rc", "B[2] = rc", "_o0 = rc", "rc = _b0", "B[3] = rc", "_o0 = _o0 or rc", "rc = _o0"]) == [
+        "# rung 0", "rc = B[1]", "_b0 = rc", "B[2] = rc", "rc = _b0", "B[3] = rc"]
+    kept = ["# rung 0", "rc = True", "rc = rc and B[1]", "_b0 = rc", "_o0 = rc", "rc = _b0", "_o0 = _o0 or rc", "rc = _o0", "B[2] = rc"]
+    assert drop(kept) == kept  # rc read by the first store; the branch's OR feeds an output
+
+
 def test_rung_state_does_not_leak_between_rungs(plc):
     ctl = plc({"a": "BOOL", "o": "BOOL"}, ["XIC(a);", "OTE(o);"])
     scan_with(ctl, a=0)
