@@ -213,9 +213,11 @@ def euler_step(state, p, u_volts: float, h_s: float):
     spool_new = spool + (u_volts - spool) / p[TAU_SPOOL] * h_s
     # floors written as comparisons (not max) so a NaN is kept and caught below
     p1_new = p1 + dp1 * h_s
-    p1_new = max(p1_new, 0.0)
+    if p1_new < 0.0:  # noqa: PLR1730 - max() would drop a NaN in numba
+        p1_new = 0.0
     p2_new = p2 + dp2 * h_s
-    p2_new = max(p2_new, 0.0)
+    if p2_new < 0.0:  # noqa: PLR1730
+        p2_new = 0.0
     x_new = x + dx * h_s + 0.5 * d2x * h_s * h_s
     dx_new = dx + d2x * h_s
     if x_new < 0.0:
