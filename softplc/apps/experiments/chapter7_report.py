@@ -42,6 +42,24 @@ TABLE15 = {
 }
 C = metrics.COL
 
+#: the dissertation's claims (§7.1-7.5, ch. 8), each a row of the report's claim table; the
+#: statements of `statements` (and C7, C10 here) bear on them
+CLAIMS = {
+    "C1": "PI: RMS position error about 0.3 in at any ramp velocity (Fig 73)",
+    "C2": "VSC and fuzzy: significant RMS error reduction at low speeds; larger errors than PI at high speeds, "
+          "attributed to the position-reporting lag (Figs 73-75)",
+    "C3": "VSC and fuzzy reduce the velocity RMS error by removing PI's oscillation (Fig 76)",
+    "C4": "PI: full stick-slip at 3.2 in/s and below, partial at 3.2, none at 10 (Fig 48)",
+    "C5": "VSC: just avoids stick-slip at 1.8 in/s, full stick-slip at 1.0 in/s (Figs 61-63)",
+    "C6": "both advanced controllers lower the speed at which stick-slip appears (ch. 8)",
+    "C7": "VSC's command switches much faster than PI's principal frequency, like PWM (Fig 60, 1.8 in/s)",
+    "C8": "VSC eliminates the velocity reversal of the 10 in/s ramp and PI's oscillation wherever there is no stick-slip (Figs 53-56)",
+    "C9": "fuzzy behaves like VSC at high and low speed (Figs 67-72)",
+    "C10": "Table 15 scan times (PI 1948 µs, 978 without data collection; VSC 2755, 2071 with one-shots; fuzzy about 2930)",
+}
+SWITCHING_RATIO = 3.0  # C7: "much faster" taken as at least 3x PI's principal frequency
+SCAN_TOLERANCE = 0.10  # C10: a mean within 10 % of the dissertation's
+
 
 def _label(name: str) -> str:
     return LABEL.get(name, name)
@@ -234,8 +252,9 @@ def _range(values: list) -> str:
     return f"{min(values):.3f} to {max(values):.3f}"
 
 
-def statements(results: list[dict]) -> list[tuple[str, str, str, str]]:
-    """(source, the dissertation says, softplc gives, verdict) for the controllers pi, vsc, fuzzy."""
+def statements(results: list[dict]) -> list[tuple[str, str, str, str, str]]:
+    """(claim, source, the dissertation says, softplc gives, verdict) for the controllers pi, vsc,
+    fuzzy; the claim is one of `CLAIMS` (several statements can bear on one claim)."""
     index = _index(results)
     ctrls = set(_order(results, "controller"))
 
@@ -256,38 +275,39 @@ def statements(results: list[dict]) -> list[tuple[str, str, str, str]]:
         s = _slip_speeds(results, "pi")
         run = [r["param"] for r in ramp("pi")]
         expect = [v for v in run if v <= 3.2]
-        rows.append(("§6.3, §7.1, Fig 48", "PI: stick-slip on the ramp at 3.2 in/s and lower (data: 'full'; the simulation: 'partial' at 3.2)",
+        rows.append(("C4", "§6.3, §7.1, Fig 48", "PI: stick-slip on the ramp at 3.2 in/s and lower (data: 'full'; the simulation: 'partial' at 3.2)",
                      speeds_text("pi"), "matches" if s == expect else "differs"))
         hi = [r["rms_position_in"] for r in ramp("pi") if r["param"] >= 3.2]
         lo = [r["rms_position_in"] for r in ramp("pi") if r["param"] <= 1.0]
-        ok = hi and all(0.25 <= v <= 0.35 for v in hi)
-        rows.append(("§7.3, Fig 73", "PI: RMS position error 'about 0.3 inches at any given velocity'",
+        ok_hi = bool(hi) and all(0.25 <= v <= 0.35 for v in hi)
+        ok_lo = bool(lo) and all(0.25 <= v <= 0.35 for v in lo)
+        rows.append(("C1", "§7.3, Fig 73", "PI: RMS position error 'about 0.3 inches at any given velocity'",
                      f"{_range(hi)} in at 3.2-18 in/s; {_range(lo)} in at 0.24-1.0 in/s",
-                     ("matches at >= 3.2 in/s" if ok else "differs at >= 3.2 in/s") + ("; lower at low speed" if lo and max(lo) < 0.25 else "")))
+                     "matches" if ok_hi and ok_lo else ("partly (at >= 3.2 in/s)" if ok_hi else "differs")))
     if have("vsc"):
         r18, r10 = _ramp(index, "vsc", 1.8), _ramp(index, "vsc", 1.0)
         if r18 and r10:
             ok = (not r18["stick_slip"]) and r10["stick_slip"]
-            rows.append(("§7.1, Figs 61-63", "VSC: 'just avoids stick-slip at 1.8 in/s, and exhibits full stick-slip behavior at 1.0 in/s'",
+            rows.append(("C5", "§7.1, Figs 61-63", "VSC: 'just avoids stick-slip at 1.8 in/s, and exhibits full stick-slip behavior at 1.0 in/s'",
                          (f"1.8 in/s: {'stick-slip' if r18['stick_slip'] else 'none'} ({r18['stick_events']} events, at rest {100 * r18['rest_fraction']:.0f} %); "
                          f"1.0 in/s: {'stick-slip' if r10['stick_slip'] else 'none'} ({r10['stick_events']} events, at rest {100 * r10['rest_fraction']:.0f} %)"),
                          "matches" if ok else "differs"))
         r = _ramp(index, "vsc", 10.0)
         if r:
-            rows.append(("§7.1, Fig 53", "VSC, 10 in/s ramp: the payload leads the command and 'hits the hard stops on both extension and retraction'",
-                         f"{r['hard_stop_hits']} hard-stop hit(s); mean lead {_fmt(r['mean_lead_in'])} in",
+            rows.append(("C2", "§7.1, Fig 53", "VSC, 10 in/s ramp: the payload leads the command and 'hits the hard stops on both extension and retraction'",
+                         f"VSC at 10 in/s: {r['hard_stop_hits']} hard-stop hit(s), mean lead {_fmt(r['mean_lead_in'])} in",
                          "matches" if r["hard_stop_hits"] >= 2 and (r["mean_lead_in"] or 0) > 0 else "differs"))
     for adv in ("vsc", "fuzzy"):
         if have("pi", adv):
             top_pi = max(_slip_speeds(results, "pi"), default=0.0)
             top = max(_slip_speeds(results, adv), default=0.0)
-            rows.append(("§7.3", f"{_label(adv)} lowers the speed at which stick-slip appears (below PI's)",
+            rows.append(("C6", "§7.3", f"{_label(adv)} lowers the speed at which stick-slip appears (below PI's)",
                          f"highest ramp speed with stick-slip: {_label(adv)} {_p(top) if top else 'none'}, PI {_p(top_pi) if top_pi else 'none'} in/s",
                          "matches" if top < top_pi else "differs"))
     if have("vsc", "fuzzy"):
         pairs = [(_ramp(index, "vsc", r["param"]), r) for r in ramp("fuzzy")]
         rel = [abs(a["rms_position_in"] - b["rms_position_in"]) / max(a["rms_position_in"], b["rms_position_in"]) for a, b in pairs if a and b and a["rms_position_in"] and b["rms_position_in"]]
-        rows.append(("§7.3, Fig 73", "VSC and fuzzy 'exhibit comparable errors at all speeds'",
+        rows.append(("C9", "§7.3, Fig 73", "VSC and fuzzy 'exhibit comparable errors at all speeds'",
                      f"ramp RMS position errors differ by {100 * min(rel):.0f}–{100 * max(rel):.0f} % (median {100 * float(np.median(rel)):.0f} %)" if rel else "–",
                      ("matches" if max(rel) <= 0.35 else "differs") if rel else "–"))
     for adv in ("vsc", "fuzzy"):
@@ -297,7 +317,7 @@ def statements(results: list[dict]) -> list[tuple[str, str, str, str]]:
         lo = [(v, a, b["rms_position_in"]) for v, a, b in lo if b and a and b["rms_position_in"] is not None]
         if lo:
             ratio = [b / a for _, a, b in lo]
-            rows.append(("§7.3, Fig 73", f"{_label(adv)}: 'significant error reduction at low speeds'",
+            rows.append(("C2", "§7.3, Fig 73", f"{_label(adv)}: 'significant error reduction at low speeds'",
                          f"{_label(adv)}/PI RMS position at 0.24-1.0 in/s: {min(ratio):.2f}–{max(ratio):.2f}",
                          "matches" if max(ratio) < 0.8 else ("partly" if min(ratio) < 0.8 else "differs")))
         hi = [(r, _ramp(index, adv, r["param"])) for r in ramp("pi") if r["param"] >= 5.6]
@@ -306,23 +326,62 @@ def statements(results: list[dict]) -> list[tuple[str, str, str, str]]:
             ratio = [b["rms_position_in"] / a["rms_position_in"] for a, b in hi]
             lead = [b["mean_lead_in"] for _, b in hi]
             lead_pi = [a["mean_lead_in"] for a, _ in hi]
-            rows.append(("§7.3, Fig 73, Fig 64", f"{_label(adv)}: higher errors than PI at high speed, from the ~100 ms position-reporting lag, 'which adds lead to the actual position'",
+            rows.append(("C2", "§7.3, Fig 73, Fig 64", f"{_label(adv)}: higher errors than PI at high speed, from the ~100 ms position-reporting lag, 'which adds lead to the actual position'",
                          f"{_label(adv)}/PI RMS position at 5.6-18 in/s: {min(ratio):.2f}–{max(ratio):.2f}; mean lead {_range(lead)} in ({_label(adv)}) vs {_range(lead_pi)} in (PI; > 0 = ahead)",
                          "matches" if min(ratio) > 1.0 and min(lead) > 0 else ("partly" if max(ratio) > 1.0 or max(lead) > 0 else "differs")))
         ok_speeds = [r["param"] for r in ramp("pi") if not r["stick_slip"] and _ramp(index, adv, r["param"]) and not _ramp(index, adv, r["param"])["stick_slip"]]
         if ok_speeds:
             ratio = [_ramp(index, adv, v)["rms_velocity_in_s"] / _ramp(index, "pi", v)["rms_velocity_in_s"] for v in ok_speeds]
-            rows.append(("§7.3, Fig 76", f"{_label(adv)} reduces the RMS velocity error (no PI oscillation), at speeds without stick-slip",
+            rows.append(("C3", "§7.3, Fig 76", f"{_label(adv)} reduces the RMS velocity error (no PI oscillation), at speeds without stick-slip",
                          f"{_label(adv)}/PI RMS velocity at {', '.join(_p(v) for v in ok_speeds)} in/s: {', '.join(f'{x:.2f}' for x in ratio)}",
                          "matches" if max(ratio) < 1.0 else ("partly" if min(ratio) < 1.0 else "differs")))
         r_pi, r_adv = _ramp(index, "pi", 10.0), _ramp(index, adv, 10.0)
         if r_pi and r_adv:
             ex_pi = r_pi["velocity_reversals"] - r_pi["command_reversals"]
             ex = r_adv["velocity_reversals"] - r_adv["command_reversals"]
-            rows.append(("§7.1-7.2, Figs 54, 67", f"{_label(adv)} eliminates the PI's velocity reversals on the 10 in/s ramp",
+            rows.append(("C8" if adv == "vsc" else "C9", "§7.1-7.2, Figs 54, 67", f"{_label(adv)} eliminates the PI's velocity reversals on the 10 in/s ramp",
                          f"payload reversals beyond the command's: {_label(adv)} {ex}, PI {ex_pi}",
                          "matches" if ex == 0 and ex_pi > 0 else ("partly" if ex < ex_pi else "differs")))
     return rows
+
+
+def _kind(verdict: str) -> str:
+    return "matches" if verdict.startswith("matches") else ("differs" if verdict.startswith("differs") else "partly")
+
+
+def claims(results: list[dict], traces: dict) -> list[tuple[str, str, str, str]]:
+    """(claim id, the claim, softplc's numbers, holds / partly / does not hold / not run) for
+    `CLAIMS`, from `statements` and the C7 and C10 measurements here."""
+    rows = statements(results)
+    pi, vsc = traces.get(("pi", "ramp", 1.8)), traces.get(("vsc", "ramp", 1.8))
+    if pi is not None and vsc is not None:
+        f_pi, f_vsc = metrics.switching_hz(pi), metrics.switching_hz(vsc)
+        if f_pi and f_vsc:
+            measured = (f"servo output crossings of its 0.1 s mean, 1.8 in/s cruise: VSC {f_vsc:.1f} Hz, "
+                        f"PI {f_pi:.1f} Hz ({f_vsc / f_pi:.1f}x)")
+            verdict = "matches" if f_vsc >= SWITCHING_RATIO * f_pi else ("partly" if f_vsc > f_pi else "differs")
+            rows.append(("C7", "§7.1, Fig 60", CLAIMS["C7"], measured, verdict))
+    scans = []
+    for c in _order(results, "controller"):
+        p = pooled_scans([r for r in results if r["controller"] == c])
+        if c in TABLE15 and p["n"]:
+            scans.append((c, p["mean"], TABLE15[c][1]))
+    if scans:
+        ok = [abs(m - ref) <= SCAN_TOLERANCE * ref for _, m, ref in scans]
+        rows.append(("C10", "§7.3, Table 15", CLAIMS["C10"],
+                     "; ".join(f"{_label(c)} {m:.0f} µs ({100 * (m - ref) / ref:+.0f} %)" for c, m, ref in scans)
+                     + " (PI's by calibration: scan_overhead_us)",
+                     "matches" if all(ok) else ("partly" if any(ok) else "differs")))
+    out = []
+    for cid, text in CLAIMS.items():
+        sub = [r for r in rows if r[0] == cid]
+        if not sub:
+            out.append((cid, text, "not run (needs its controllers and trajectories)", "not run"))
+            continue
+        kinds = {_kind(r[4]) for r in sub}
+        verdict = "holds" if kinds == {"matches"} else ("does not hold" if kinds == {"differs"} else "partly")
+        out.append((cid, text, "; ".join(f"{r[3]} [{r[4]}]" if len(sub) > 1 else r[3] for r in sub), verdict))
+    return out
 
 
 def table15(results: list[dict]) -> list[tuple[str, str, str, str, str]]:
@@ -470,8 +529,13 @@ def write_report(results: list[dict], traces: dict, out_dir: Path, meta: dict, m
           ("The dissertation's figure data did not survive its text extraction (Figs 53-78 are axes and captions), and "
           "Table 15's cells are lost too: what is compared are its statements and the numbers in its text. "
           "Verdicts are computed from results.json by the rules in `chapter7_report.statements`."), ""]
+    L += ["### The claims", "", ("Each claim of the dissertation that chapter 7 tests, with softplc's numbers and a verdict "
+          "(`chapter7_report.claims`: holds when every statement below that bears on it matches, partly when some do). "
+          "docs/validation.md explains the ones that do not hold."), ""]
+    L += common.table(["#", "claim", "softplc", "verdict"], claims(results, traces))
+    L += ["", "### The statements behind them", ""]
     rows = statements(results)
-    L += common.table(["source", "dissertation", "softplc", "verdict"], rows) if rows else ["(needs the controllers pi, vsc, fuzzy on the ramp)"]
+    L += common.table(["claim", "source", "dissertation", "softplc", "verdict"], rows) if rows else ["(needs the controllers pi, vsc, fuzzy on the ramp)"]
     L += [""] + differences(results, meta.get("plant"))
     L += ["### Scan times (Table 15, Fig 77)", ""]
     L += common.table(["controller", "dissertation mean (µs)", "softplc mean ± std (µs)", "softplc range", "mean vs dissertation"], table15(results))

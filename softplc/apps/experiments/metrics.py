@@ -156,3 +156,20 @@ def flow_fit(trace: np.ndarray, mask: np.ndarray | None = None, through_origin: 
     resid = q2 - (slope * q1 + intercept)
     r2 = 1.0 - float(resid @ resid) / ss_tot if ss_tot > 0 else float("nan")
     return slope, intercept, r2
+
+
+def switching_hz(trace: np.ndarray, mask: np.ndarray | None = None, window_s: float = 0.1) -> float | None:
+    """How fast the servo output switches: crossings of V_com through its own `window_s` moving
+    mean, per second, halved (one up and one down crossing make a cycle), over `mask` (default the
+    cruise). A PI loop's oscillation gives about its frequency; a switching controller (the VSC's
+    PWM-like command, Fig 60) its switching rate. None when the mask holds under a window."""
+    mask = cruise_mask(trace) if mask is None else mask
+    dt = _sample_period_s(trace)
+    n = max(1, round(window_s / dt))
+    v = trace[:, COL["V_com"]]
+    if int(mask.sum()) <= n:
+        return None
+    mean = np.convolve(v, np.ones(n) / n, mode="same")
+    side = np.sign(v - mean)
+    crossings = (side[1:] * side[:-1] < 0) & mask[1:] & mask[:-1]
+    return float(crossings.sum()) / (2.0 * float(mask.sum()) * dt)

@@ -1,0 +1,79 @@
+"""The chapter 7 claim table (`chapter7_report.claims`): C1-C10 with a verdict each, aggregated
+from the statements that bear on a claim, plus the C7 switching and C10 scan-time measurements.
+Synthetic runs, so the rules are pinned without running the suite."""
+
+import numpy as np
+import pytest
+
+from softplc.apps.experiments import chapter7_report as R
+from softplc.apps.experiments.metrics import COL, switching_hz
+
+SPEEDS = (1.0, 1.8, 3.2, 10.0)
+SCAN = {"pi": 1948.0, "vsc": 2700.0, "fuzzy": 2950.0}
+
+
+def run(c: str, speed: float, stick: bool, rms: float = 0.3, lead: float = 0.0) -> dict:
+    m = SCAN[c]
+    return {"controller": c, "trajectory": "ramp", "param": speed, "rms_position_in": rms, "rms_velocity_in_s": 1.0,
+            "stick_slip": stick, "stick_events": 5 if stick else 0, "rest_fraction": 0.5 if stick else 0.0,
+            "hard_stop_hits": 0, "mean_lead_in": lead, "velocity_reversals": 2, "command_reversals": 2,
+            "scan_us": {"n": 100, "mean": m, "std": 10.0, "min": m - 30, "max": m + 30}, "scan_hist_us": []}
+
+
+def trace(volts) -> np.ndarray:
+    t = np.arange(0.0, 4.0, 0.001)
+    tr = np.zeros((len(t), len(COL)))
+    tr[:, COL["t"]] = t
+    tr[:, COL["dx_com"]] = np.where((t > 0.5) & (t < 3.5), 1.8, 0.0)
+    tr[:, COL["V_com"]] = volts(t)
+    return tr
+
+
+def results(vsc_stick_up_to: float = 1.0) -> list[dict]:
+    rows = [run("pi", v, stick=v <= 3.2) for v in SPEEDS]
+    rows += [run("vsc", v, stick=v <= vsc_stick_up_to) for v in SPEEDS]
+    rows += [run("fuzzy", v, stick=v <= 1.0) for v in SPEEDS]
+    return rows
+
+
+TRACES = {("pi", "ramp", 1.8): trace(lambda t: np.sin(2 * np.pi * 3.0 * t)),
+          ("vsc", "ramp", 1.8): trace(lambda t: np.sign(np.sin(2 * np.pi * 25.0 * t)))}
+
+
+def verdicts(rows, traces=TRACES) -> dict[str, str]:
+    return {cid: verdict for cid, _, _, verdict in R.claims(rows, traces)}
+
+
+def test_every_claim_has_a_row_in_order():
+    table = R.claims(results(), TRACES)
+    assert [row[0] for row in table] == list(R.CLAIMS) == [f"C{i}" for i in range(1, 11)]
+
+
+def test_claims_that_the_runs_bear_out_hold():
+    v = verdicts(results())
+    assert v["C4"] == v["C5"] == v["C6"] == v["C7"] == v["C10"] == "holds"
+
+
+def test_a_broken_statement_changes_its_claims():
+    v = verdicts(results(vsc_stick_up_to=1.8))  # VSC no longer avoids stick-slip at 1.8 in/s
+    assert v["C5"] == "does not hold" and v["C6"] == "holds"  # 1.8 is still below PI's 3.2
+    v = verdicts(results(vsc_stick_up_to=3.2))
+    assert v["C6"] == "partly"  # fuzzy still lowers the stick-slip speed, VSC no longer does
+
+
+def test_c7_and_c10_measure_what_they_claim():
+    assert switching_hz(TRACES[("vsc", "ramp", 1.8)]) == pytest.approx(25.0, rel=0.05)
+    assert switching_hz(TRACES[("pi", "ramp", 1.8)]) == pytest.approx(3.0, rel=0.1)
+    slow = {("pi", "ramp", 1.8): TRACES[("pi", "ramp", 1.8)], ("vsc", "ramp", 1.8): TRACES[("pi", "ramp", 1.8)]}
+    assert verdicts(results(), slow)["C7"] == "does not hold"  # the same frequency: no PWM-like switching
+    rows = results()
+    for r in rows:
+        if r["controller"] == "vsc":
+            r["scan_us"] = {**r["scan_us"], "mean": 2000.0}  # 27 % under Table 15's 2755 us
+    assert verdicts(rows)["C10"] == "partly"
+
+
+def test_claims_without_their_runs_say_so():
+    only_pi = [r for r in results() if r["controller"] == "pi"]
+    v = verdicts(only_pi, {})
+    assert v["C5"] == v["C7"] == "not run" and v["C4"] == "holds"
