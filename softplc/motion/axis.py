@@ -30,9 +30,9 @@ from softplc.motion import axis_vectors as L
 from softplc.motion import planner, profiles
 from softplc.motion.cosim import PY_COSIM, numba_cosim
 from softplc.plant.encoder import encoder_reset
-from softplc.plant.potentiometer import pot_reset
 from softplc.plant.equilibrium import rest_state
 from softplc.plant.params import PlantParams
+from softplc.plant.potentiometer import pot_reset
 from softplc.plant.vectors import DX, P1, P2, SPOOL, X, pack_params
 
 # AxisState values (MRM2-p576)

@@ -91,7 +91,15 @@ from softplc.plant import cylinder
 from softplc.plant.cylinder import euler_step
 from softplc.plant.encoder import encoder_step
 from softplc.plant.potentiometer import pot_step
-from softplc.plant.vectors import DX, P1, P2, SENSOR_MODEL, SENSOR_POTENTIOMETER, STOP, X
+from softplc.plant.vectors import (
+    DX,
+    P1,
+    P2,
+    SENSOR_MODEL,
+    SENSOR_POTENTIOMETER,
+    STOP,
+    X,
+)
 
 
 @jitable
