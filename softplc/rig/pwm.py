@@ -13,7 +13,8 @@ and the input point `PWM1.PtN.Output` (BOOL): the physical output state, as the 
 `Pt[x].Data` reports it. PWM is a per-point configuration (`pwm_enable`, PWMEnable); a point
 without it is a plain digital output. A cycle latches its cycle and on time when it starts, so a
 new value takes effect at the next cycle, as on the real module. Out-of-range values are clamped
-to the module's ranges (cycle 1 ms..3600 s, on time 0..cycle). Not modelled: PWMMinimumOnTime,
+to the module's ranges (cycle 1 ms..3600 s, on time 0..cycle); a non-finite cycle is the shortest, a
+non-finite on time no pulse at all. Not modelled: PWMMinimumOnTime,
 PWMExtendCycle, PWMCycleLimit and output staggering.
 
 Timing is exact in simulated nanoseconds: `advance(t)` walks every edge up to t and hands it to
@@ -26,6 +27,7 @@ fieldbus map sees `Output` only at its exchanges; for hardware-in-the-loop, map 
 from __future__ import annotations
 
 from collections.abc import Callable
+import math
 from dataclasses import dataclass, field
 
 from softplc.core.io_image import IOImage
@@ -57,8 +59,10 @@ class PWMPoint:
 
     def latch(self, values: list) -> None:
         lo, hi = CYCLE_RANGE_S
-        cycle_s = min(max(float(values[self.cycle]), lo), hi)
-        on = float(values[self.on])
+        cycle, on = float(values[self.cycle]), float(values[self.on])
+        cycle_s = min(max(cycle, lo), hi) if math.isfinite(cycle) else lo  # NaN/inf: the shortest cycle ...
+        if not math.isfinite(on):
+            on = 0.0  # ... and no pulse: a value a program computed badly switches nothing on
         on_s = cycle_s * on / 100.0 if self.on_time_in_percent else on
         self.cycle_ns = round(cycle_s * 1e9)
         self.on_ns = min(max(round(on_s * 1e9), 0), self.cycle_ns)

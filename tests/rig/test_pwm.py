@@ -59,6 +59,9 @@ def test_a_point_without_pwm_is_a_plain_output():
     (0.0, 50.0, (1 * MS, 500_000)),      # cycle below 1 ms: 1 ms
     (0.02, 150.0, (20 * MS, 20 * MS)),   # over 100 %: always on
     (0.02, -5.0, (20 * MS, 0)),          # negative: never on
+    (0.02, float("nan"), (20 * MS, 0)),  # a NaN on time (a program's bad arithmetic): no pulse
+    (float("inf"), 50.0, (1 * MS, 500_000)),  # a non-finite cycle: the shortest
+    (1e300, 50.0, (3600_000 * MS, 1800_000 * MS)),  # beyond the range: its top
 ])
 def test_out_of_range_values_are_clamped(cycle, on, expect):
     m, values, p, _ = module(pwm_enable=True, on_time_in_percent=True)

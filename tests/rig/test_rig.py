@@ -120,3 +120,13 @@ def test_a_solenoid_plant_is_refused_where_a_voltage_drives_it(tmp_path):
     run = subprocess.run([sys.executable, "-m", "softplc", "plant-server", str(shipped("plant/seed001_rig.yaml")), "--for", "0.1"],
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 2 and "takes coil commands" in run.stderr and "Traceback" not in run.stderr, run.stderr
+
+
+def test_a_nan_from_the_program_switches_the_exhaust_off_without_a_fault():
+    """A gain turned NaN makes the duty NaN: the PWM point passes no pulse, the run goes on."""
+    ctl = softplc.load(EXAMPLE)
+    ctl.write("Kp", float("nan"), program="PD")
+    ctl.run_for(1.0)
+    rig = rig_of(ctl)
+    assert ctl.mode == "run" and not ctl.faults.records
+    assert rig.plant.valve_openings[2] == 0.0 and rig.plant.x_in == 0.0  # the exhaust never opened
