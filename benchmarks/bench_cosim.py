@@ -434,13 +434,9 @@ def main() -> int:
     q = 0.2 if args.quick else 1.0  # span scale
     args.out = args.out or RESULTS / ("cosim_quick.json" if args.quick else "cosim.json")
     t_start = time.perf_counter()
-    import numba
 
     res: dict = {
-        "command": "python benchmarks/bench_cosim.py" + (" --quick" if args.quick else ""),
-        "python": sys.version.split()[0], "numba": numba.__version__, "numpy": np.__version__,
-        "platform": platform.platform(), "machine": platform.machine(), "cpu": _cpu_model(),
-        "cpus": os.cpu_count(), "load_average_at_start": os.getloadavg() if hasattr(os, "getloadavg") else None,
+        **machine_info("bench_cosim.py", args.quick),
         "targets_rtf": {"plant_servo": TARGET_PLANT_RTF, "closed_loop": TARGET_LOOP_RTF},
         "commit": _commit(), "import_s": IMPORT_S,
     }
@@ -511,6 +507,18 @@ def _ok(flag: bool) -> str:
     return "ok" if flag else "MISS"
 
 
+
+
+def machine_info(script: str, quick: bool) -> dict:
+    """The command, the versions and the machine, for the head of a results file."""
+    import numba
+
+    return {
+        "command": f"python benchmarks/{script}" + (" --quick" if quick else ""),
+        "python": sys.version.split()[0], "numba": numba.__version__, "numpy": np.__version__,
+        "platform": platform.platform(), "machine": platform.machine(), "cpu": _cpu_model(),
+        "cpus": os.cpu_count(), "load_average_at_start": os.getloadavg() if hasattr(os, "getloadavg") else None,
+    }
 
 def finish(res: dict, probes: list[float], t_start: float, out: Path, report) -> None:
     """The closing probe and the total time into `res`, written to `out` as JSON, then reported."""

@@ -50,9 +50,6 @@ _T0 = time.perf_counter()
 
 import argparse
 import importlib.util
-import json
-import os
-import platform
 import sys
 import types
 from pathlib import Path
@@ -64,7 +61,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
 import numpy as np
-from bench_cosim import _commit, _cpu_model, _probe, _timed, finish
+from bench_cosim import _commit, _probe, _timed, finish, machine_info
 
 import softplc
 from softplc.core import numeric
@@ -288,13 +285,9 @@ def main() -> int:
     loop_span = 1.0 if args.quick else LOOP_SPAN_S
     args.out = args.out or RESULTS / ("plants_quick.json" if args.quick else "plants.json")
     t_start = time.perf_counter()
-    import numba
 
     res: dict = {
-        "command": "python benchmarks/bench_plants.py" + (" --quick" if args.quick else ""),
-        "python": sys.version.split()[0], "numba": numba.__version__, "numpy": np.__version__,
-        "platform": platform.platform(), "machine": platform.machine(), "cpu": _cpu_model(),
-        "cpus": os.cpu_count(), "load_average_at_start": os.getloadavg() if hasattr(os, "getloadavg") else None,
+        **machine_info("bench_plants.py", args.quick),
         "commit": _commit(), "legacy_commit": legacy.COMMIT, "import_s": IMPORT_S,
         "sequence_v_s": SEQUENCE, "sequence_repeats": seq_repeats,
     }

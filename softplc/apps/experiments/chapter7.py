@@ -103,14 +103,7 @@ def parse_controllers(text: str | None) -> list[ControllerSpec]:
 
 
 def parse_trajectories(text: str | None) -> list[str]:
-    items = [t.strip().lower() for t in (text or ",".join(TRAJECTORIES)).split(",")]
-    out = []
-    for item in items:
-        if item not in TRAJECTORIES:
-            raise SoftPLCError(f"softplc: --trajectories: unknown trajectory '{item}' (known: {', '.join(TRAJECTORIES)})")
-        if item not in out:
-            out.append(item)
-    return out
+    return common.choices(text, TRAJECTORIES, "--trajectories", "trajectory")
 
 
 def parse_params(text: str | None, trajectories: list[str]) -> dict[str, tuple[float, ...]]:

@@ -55,6 +55,19 @@ def progress_stream(progress: IO[str] | str | None) -> IO[str] | None:
     return sys.stderr if progress == "stderr" else progress  # type: ignore[return-value]
 
 
+def choices(text: str | None, known: Iterable[str], option: str, what: str) -> list[str]:
+    """A comma list of names from `known` (all of them when `text` is None), in the order given,
+    each once; SoftPLCError naming the option for an unknown one."""
+    known = list(known)
+    out: list[str] = []
+    for item in (t.strip().lower() for t in (text or ",".join(known)).split(",")):
+        if item not in known:
+            raise SoftPLCError(f"softplc: {option}: unknown {what} '{item}' (known: {', '.join(known)})")
+        if item not in out:
+            out.append(item)
+    return out
+
+
 def worker_count(jobs: int | None) -> int:
     """--jobs: default the number of CPUs; raises SoftPLCError below 1."""
     jobs = (os.cpu_count() or 1) if jobs is None else jobs

@@ -74,11 +74,8 @@ class Case:
 
 
 def parse_groups(text: str | None) -> list[str]:
-    items = [t.strip().lower() for t in (text or ",".join(GROUPS)).split(",")]
-    for item in items:
-        if item not in GROUPS:
-            raise SoftPLCError(f"softplc: --groups: unknown group '{item}' (known: {', '.join(GROUPS)})")
-    return [g for g in GROUPS if g in items]
+    chosen = common.choices(text, GROUPS, "--groups", "group")
+    return [g for g in GROUPS if g in chosen]
 
 
 def cases(groups: list[str]) -> list[Case]:

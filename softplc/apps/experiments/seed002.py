@@ -84,14 +84,7 @@ def _numbers(text: str | None, default: tuple[float, ...], option: str, low: flo
 
 
 def parse_gains(text: str | None) -> list[str]:
-    items = [t.strip().lower() for t in (text or ",".join(GAINS)).split(",")]
-    out: list[str] = []
-    for item in items:
-        if item not in GAINS:
-            raise SoftPLCError(f"softplc: --gains: unknown gain set '{item}' (known: {', '.join(GAINS)})")
-        if item not in out:
-            out.append(item)
-    return out
+    return common.choices(text, GAINS, "--gains", "gain set")
 
 
 def parse_loads(text: str | None) -> tuple[float, ...]:
