@@ -210,9 +210,6 @@ def main(args) -> int:
     addrs = check_options(args)
     plant_path = args.plant or DEFAULT_PARAMS_PATH
     plant = load_plant_params(plant_path)
-    if plant.valve_model == "solenoid_fill_exhaust":  # a drive serves a servo axis's voltage input
-        raise SoftPLCError(f"plant-server: {plant_path}: valve model solenoid_fill_exhaust takes coil commands, "
-                           "not a drive's voltage (run it as a `rigs:` entry of a project)")
     cfg = load_axis_config(args.axis_config, args.axis)
     stop = getattr(args, "stop", None)  # cli.main's signals.StopRequest
 
@@ -222,7 +219,10 @@ def main(args) -> int:
     if servo_kernel_cold() and not stopping():
         print("plant-server: compiling the plant kernel (first run only) ...", file=sys.stderr, flush=True)
     host, port = addrs["modbus"] or ("127.0.0.1", 0)
-    srv = PlantServer(plant, cfg, host, port, watchdog_ms=args.watchdog_ms, chunk_us=args.chunk_us, free_run=args.free_run, log=say)
+    try:
+        srv = PlantServer(plant, cfg, host, port, watchdog_ms=args.watchdog_ms, chunk_us=args.chunk_us, free_run=args.free_run, log=say)
+    except ValueError as exc:  # the axis refuses this plant or these settings (e.g. a solenoid-valve plant)
+        raise SoftPLCError(one_line(f"plant-server: {plant_path}: {exc}")) from None
     t_start = time.monotonic()
     timer = None
     if args.seconds is not None:  # counted from here, the server's start, whether or not a controller writes

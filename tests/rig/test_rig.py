@@ -119,7 +119,7 @@ def test_a_solenoid_plant_is_refused_where_a_voltage_drives_it(tmp_path):
     assert f"{project}:4:" in str(info.value) and "put this plant in a `rigs:` entry" in str(info.value)
     run = subprocess.run([sys.executable, "-m", "softplc", "plant-server", str(shipped("plant/seed001_rig.yaml")), "--for", "0.1"],
                          capture_output=True, text=True, timeout=60)
-    assert run.returncode == 2 and "takes coil commands" in run.stderr and "Traceback" not in run.stderr, run.stderr
+    assert run.returncode == 2 and "take coil commands" in run.stderr and "Traceback" not in run.stderr, run.stderr
 
 
 def test_a_nan_from_the_program_switches_the_exhaust_off_without_a_fault():
