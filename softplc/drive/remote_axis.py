@@ -237,6 +237,10 @@ class RemoteServoAxis(ServoAxis):
         volts = float(S[L.DIRECT_V]) if mode == R.MODE_DIRECT else 0.0
         self._cmd = (volts, mode, self._reset_count, x, v, tuple(self.gains[n] for n in R.GAIN_NAMES))
 
+    def _feedback_in(self) -> float:
+        """The drive's position: it applies no ServoPolarityBits (its gain block has none)."""
+        return float(self.S[L.ENC_POS_IN])
+
     def _reported(self, column: int = 0, ago_updates: int = 0) -> float:
         return self._remote["actual_position" if column == 0 else "position_error"]
 

@@ -5,7 +5,8 @@ acceleration and deceleration ramps induced by applying fixed voltages to the se
 output"), at each 1 ms encoder sample (`TuningMove.sample`):
 
 1. accelerate: +V (TuningTorque % of the output limit, in the TuningDirection) until the
-   velocity reaches TuningSpeed (TuneAccelerationTime);
+   velocity reaches TuningSpeed (TuneAccelerationTime); an axis that moves the other way instead
+   (POLARITY_TRAVEL_IN) has its ServoPolarityBits set incorrectly: the move ends (TuneStatus 6);
 2. run on at V to half the TuningTravelLimit: the mean velocity there, per volt, is the drive's
    speed scaling at the tuning speed (TuneSpeedScaling, mV per in/s = mV/KCPS at 1000 counts/in);
 3. decelerate: -V until the velocity is back to 0 (TuneDecelerationTime); then the output is 0.
@@ -38,7 +39,7 @@ from dataclasses import dataclass
 
 # TuneStatus (1784-UM003A p370, the Logix enumeration)
 TUNE_SUCCESS, TUNE_IN_PROGRESS, TUNE_ABORTED, TUNE_TIMEOUT, TUNE_DRIVE_FAULT, TUNE_TRAVEL_LIMIT = range(6)
-TUNE_MEASUREMENT, TUNE_CONFIGURATION = 7, 8  # (6, axis polarity, is not detected: the plant's is fixed)
+TUNE_POLARITY, TUNE_MEASUREMENT, TUNE_CONFIGURATION = 6, 7, 8  # 6: axis polarity set incorrectly
 
 #: the MRAT inputs (AXIS attributes, SSV and the project's `attributes:`); PositionServoBandwidth
 #: is MRAT's output too, which an SSV may lower before MAAT ("softened", 1784-UM003A p347)
@@ -54,6 +55,9 @@ INPUTS: dict[str, float] = {
 RESULTS = ("TuneAccelerationTime", "TuneDecelerationTime", "TuneAcceleration", "TuneDeceleration",
            "TuneSpeedScaling", "TuneRiseTime", "TuneVelocityBandwidth")
 VELOCITY_WINDOW = 4  # encoder samples (1 ms) a velocity is differenced over: 0.25 in/s per count
+#: in (10 encoder counts): travel against the tuning direction, while accelerating, beyond which
+#: the move ends with TUNE_POLARITY (a correctly polarized axis starting from rest shows no count back)
+POLARITY_TRAVEL_IN = 0.01
 _ACCEL, _CRUISE, _DECEL = range(3)
 
 
@@ -100,6 +104,8 @@ class TuningMove:
         if t > s.timeout_s:
             return 0.0, TUNE_TIMEOUT
         if self.phase == _ACCEL:
+            if d < -POLARITY_TRAVEL_IN:  # +V moves the axis the other way: the polarity is wrong
+                return 0.0, TUNE_POLARITY
             if v >= s.speed_in_s:
                 self.accel_s, self.phase, self.cruise0 = t, _CRUISE, (t, d)
             elif d >= s.travel_in / 2:  # the profile cannot complete within the limit (1784-UM003A p344)

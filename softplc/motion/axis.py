@@ -72,6 +72,7 @@ DEFAULT_GAINS: dict[str, float] = {
     "MaximumAcceleration": 500.0,  # in/s²
     "MaximumDeceleration": 500.0,  # in/s²
     "AverageVelocityTimebase": 0.25,  # s
+    "ServoPolarityBits": 0.0,  # DINT: bit 0 feedback, bit 1 servo output polarity negative (POLARITY_*)
     **autotune.INPUTS,  # MRAT's tuning move and MAAT's damping factor
 }
 
@@ -117,6 +118,10 @@ class GainWrite(tuple):
         self[0]._apply_gain(self[1], self[2])
 
 
+#: ServoPolarityBits (1784-UM003A, AXIS_SERVO): the encoder's counts inverted, the servo output voltage inverted
+POLARITY_FEEDBACK_NEGATIVE, POLARITY_SERVO_NEGATIVE = 1, 2
+DINT_GAINS = {"ServoPolarityBits"}  # GSV / SSV as DINT (the other gains are REAL)
+
 #: gains stored in the kernel state as written (`ServoAxis._apply_gain`), by their state slot
 _DIRECT_GAIN_SLOTS = {
     "PositionProportionalGain": L.KP,
@@ -154,6 +159,12 @@ class MotionControl:
         self.dints[self.err] = code
         if self.exerr is not None:
             self.dints[self.exerr] = operand
+
+
+def polarity_bits(value: float) -> int:
+    """A ServoPolarityBits write as the DINT it sets: a REAL rounds to the nearest even integer
+    (a Logix integer store); a non-finite one is 0."""
+    return round(value) if math.isfinite(value) else 0
 
 
 def filter_alpha(bandwidth_hz: float, period_s: float, kind: str) -> float:
@@ -222,7 +233,10 @@ class ServoAxis:
             pot_reset(S, L.ENC, cfg.x0_in, t_ns // self.dt_ns, self.P)
         else:
             encoder_reset(S, L.ENC, cfg.x0_in, self.P[L.COUNTS_PER_IN])
-        x_counts = float(S[L.ENC_POS_IN])
+        self.gains = dict(cfg.gains)  # SSV writes do not survive a reset
+        for name, v in self.gains.items():
+            self._apply_gain(name, v)
+        x_counts = self._feedback_in()
         S[L.X_CMD_IN] = S[L.C_X_PREV_IN] = S[L.C_X_NEXT_IN] = x_counts  # until the first coarse update
         ring_len = self.delay_updates + max(int(self.P[L.VEL_WINDOW_UPDATES]), self._avg_updates(60.0)) + 2
         self.ring = np.zeros((ring_len, 2))  # per servo update: feedback position (in), position error (in)
@@ -245,13 +259,15 @@ class ServoAxis:
         self.trace_chunks = []
         self._rows = 0
         self._set_plan(planner.Plan([planner.hold(0.0, x_counts)], 0.0))
-        self.gains = dict(cfg.gains)  # SSV writes do not survive a reset
         self.tuning: autotune.TuningMove | None = None  # MRAT's move in process
         self.tune_mc: MotionControl | None = None
         self.tune_status = autotune.TUNE_SUCCESS
         self.tune_results: dict[str, float] = dict.fromkeys(autotune.RESULTS, 0.0)  # all 0: no MRAT yet
-        for name, v in self.gains.items():
-            self._apply_gain(name, v)
+
+    def _feedback_in(self) -> float:
+        """The position feedback the module sees now: the encoder's output, negated by
+        ServoPolarityBits bit 0 (as the kernel's x_fb)."""
+        return float(self.S[L.ENC_POS_IN]) * self._P_view[L.FEEDBACK_SIGN]
 
     def _avg_updates(self, timebase_s: float) -> int:
         return max(1, round(timebase_s / self.servo_period_s))
@@ -298,6 +314,11 @@ class ServoAxis:
             S[L.PE_TOL_IN] = value
         elif name == "AverageVelocityTimebase":  # at most 60 s: the ring holds that much
             self._avg_window = self._avg_updates(min(value, 60.0))
+        elif name == "ServoPolarityBits":  # the kernel's signs (x·1 is x: the default costs nothing)
+            bits = polarity_bits(value)
+            self.gains[name] = float(bits)
+            self.P[L.FEEDBACK_SIGN] = -1.0 if bits & POLARITY_FEEDBACK_NEGATIVE else 1.0
+            self.P[L.SERVO_SIGN] = -1.0 if bits & POLARITY_SERVO_NEGATIVE else 1.0
 
     def _at(self, t_us: float, action: Callable[[], None]) -> None:
         """Queue an effect for the emulated instant t_us (applied in time order, then FIFO)."""
@@ -368,7 +389,7 @@ class ServoAxis:
             if self.state == AXIS_FAULTED:
                 self._end_tuning(autotune.TUNE_DRIVE_FAULT)
             elif self.n == sample:
-                volts, status = self.tuning.sample(self.t_s, float(self.S[L.ENC_POS_IN]))
+                volts, status = self.tuning.sample(self.t_s, self._feedback_in())
                 self.S[L.DIRECT_V] = volts
                 if status is not None:
                     self._end_tuning(status)
@@ -497,11 +518,15 @@ class ServoAxis:
             Attribute("TuneStatus", DINT, get=lambda: self.tune_status),
             *(Attribute(name, REAL, get=lambda n=name: self.tune_results[n]) for name in autotune.RESULTS),
         ]
-        writes = [
-            Attribute(name, REAL, get=(lambda n=name: self.gains[n]), set=functools.partial(self.write_gain, name), timed=True)
-            for name in DEFAULT_GAINS
-        ]
-        return reads + writes
+        return reads + [self._gain_attribute(name) for name in DEFAULT_GAINS]
+
+    def _gain_attribute(self, name: str) -> Attribute:
+        """An SSV-writable gain's attribute (DINT for DINT_GAINS, else REAL)."""
+        if name in DINT_GAINS:
+            kind, get = DINT, (lambda n=name: int(self.gains[n]))
+        else:
+            kind, get = REAL, (lambda n=name: self.gains[n])
+        return Attribute(name, kind, get=get, set=functools.partial(self.write_gain, name), timed=True)
 
     # ---- motion instructions -----------------------------------------------------------------
     def _check(self, mc: MotionControl, need_servo: bool) -> bool:
@@ -547,7 +572,7 @@ class ServoAxis:
             mc.done()
             return
         self.state = SERVO_CONTROL
-        x_hold = float(self.S[L.ENC_POS_IN])
+        x_hold = self._feedback_in()
         self._set_plan(planner.Plan([planner.hold(t_us / 1e6, x_hold)], 0.0))
         self._set_mode(t_us, L.MODE_SERVO, hold_in=x_hold)
         mc.done()
@@ -600,8 +625,8 @@ class ServoAxis:
         faulted, 3 while a tuning move runs). DN and IP at once, TuneStatus 1; PC when the move ends
         with TuneStatus 0 and the results stored; ER with ERR 14 when it ends otherwise (TuneStatus
         2 aborted by MAS / MSF / MDF, 3 time-out, 4 an axis fault, 5 the travel limit, 7 a
-        measurement fault) or the inputs are out of range, or a networked drive
-        runs the axis (8, at once)."""
+        measurement fault, 6 the axis moved against the tuning direction: ServoPolarityBits set
+        incorrectly) or the inputs are out of range, or a networked drive runs the axis (8, at once)."""
         if not self._check(mc, need_servo=False) or not self._not_tuning(mc):
             return
         if self.state != AXIS_READY:
@@ -617,7 +642,7 @@ class ServoAxis:
         def start() -> None:
             if self.tune_mc is not mc:  # aborted before its instant
                 return
-            self.tuning = autotune.TuningMove(setup, self.t_s, float(self.S[L.ENC_POS_IN]))
+            self.tuning = autotune.TuningMove(setup, self.t_s, self._feedback_in())
             self.S[L.MODE], self.S[L.DIRECT_V] = L.MODE_DIRECT, setup.volts
 
         self.state = DIRECT_DRIVE  # the module drives the output, loop open

@@ -48,6 +48,7 @@ _NUMBERS: dict[str, tuple[type, float, bool, float | None]] = {
 }
 _FILTERS = ("exact", "euler")
 _SIGNED_GAINS = {"OutputOffset", "FrictionCompensation"}
+_POLARITY_VALUES = (0, 1, 2, 3)  # ServoPolarityBits: its two bits (softplc.motion.axis POLARITY_*)
 AXIS_KEYS = set(_NUMBERS) | {"output_filter", "overtravel_fault", "attributes", "description"}  # + AXIS_BACKENDS
 assert AXIS_KEYS - {"attributes", "description"} <= {f.name for f in fields(AxisConfig)}
 
@@ -81,6 +82,9 @@ def _attributes(section: Any, errors: ErrorCollector, where) -> dict[str, float]
             continue
         if name == "OutputFilterBandwidth" and v <= 0:
             errors.add(f"OutputFilterBandwidth must be > 0 Hz, not {v!r}", section.value_loc(key))
+            continue
+        if name == "ServoPolarityBits" and v not in _POLARITY_VALUES:
+            errors.add(f"ServoPolarityBits must be 0-3 (bit 0 feedback, bit 1 servo output negative), not {v!r}", section.value_loc(key))
             continue
         gains[name] = float(v)
     return gains

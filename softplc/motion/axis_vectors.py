@@ -3,7 +3,8 @@
 One state vector `S` holds everything that changes - the plant state first (so the plant's
 `euler_step` works on it unchanged), then the encoder, the coarse and fine command, the servo
 loop and the gains SSV writes; one parameter vector `P` holds the plant parameters first
-(`plant.vectors.pack_params`), then the axis timing. Names say the unit.
+(`plant.vectors.pack_params`), then the axis timing and the servo polarity's signs (written with
+ServoPolarityBits, outside the kernel). Names say the unit.
 """
 
 from __future__ import annotations
@@ -47,8 +48,10 @@ FAULT_NONE, FAULT_POSITION_ERROR, FAULT_OVERTRAVEL = 0.0, 1.0, 2.0
     REPORT_DELAY_UPDATES,  # servo updates between the feedback and the position the PLC sees
     VEL_WINDOW_UPDATES,    # servo updates over which ActualVelocity is differenced
     OVERTRAVEL_FAULTS,     # 1: arriving at a hard stop with the drive enabled faults the axis
+    FEEDBACK_SIGN,         # -1: ServoPolarityBits bit 0, the encoder's counts inverted; else 1
+    SERVO_SIGN,            # -1: ServoPolarityBits bit 1, the servo output voltage inverted; else 1
     PARAM_END,
-) = range(PLANT_PARAM_SIZE, PLANT_PARAM_SIZE + 13)
+) = range(PLANT_PARAM_SIZE, PLANT_PARAM_SIZE + 15)
 PARAM_SIZE = PARAM_END
 
 # ---- the trace: one row per sample (`trace.py`); this is the one place that orders its columns ----

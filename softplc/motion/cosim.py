@@ -10,7 +10,8 @@ plant step `n` runs, in SIM8's order (Appendix A main loop):
        V = (4·Kp·(x_cmd - x_fb) + 4·Ki·∫(x_cmd - x_fb)dt + Kvf·ẋ_cmd/250)·Ks → low-pass
            + OutputOffset + FrictionCompensation·sign(ẋ_cmd), clamped ±10 V, 16-bit DAC;
    Kvf is a fraction here (the AXIS attribute is in %); x_fb is the encoder output of the
-   previous step, as in SIM8;
+   previous step, as in SIM8, times FEEDBACK_SIGN; the output (this or MDO's) is times
+   SERVO_SIGN before the clamp (ServoPolarityBits: both 1 by default, and x·1 is x bit for bit);
 3. the position sensor step: the Blue Ox encoder (1 ms sample, interpolation over the next ms,
    0.001 in counts), or the plant file's A/D sensor (`plant.potentiometer`: conversions held);
 4. every SAMPLE_STEPS a trace row (axis_vectors.TRACE_COLUMNS; Q1, Q2 are the flows of the step just
@@ -46,6 +47,7 @@ from softplc.motion.axis_vectors import (
     FAULT,
     FAULT_OVERTRAVEL,
     FAULT_POSITION_ERROR,
+    FEEDBACK_SIGN,
     FILTER_ALPHA,
     FRICTION_V,
     KI,
@@ -67,6 +69,7 @@ from softplc.motion.axis_vectors import (
     RING_POS,
     SAMPLE_STEPS,
     SEG_CURSOR,
+    SERVO_SIGN,
     SERVO_STEPS,
     STOP_HITS,
     SUBSTEPS,
@@ -126,7 +129,7 @@ def servo_update(S, P, segs, ring, n: int, dt_s: float) -> None:
     x_cmd = S[C_X_PREV_IN] + frac * (S[C_X_NEXT_IN] - S[C_X_PREV_IN])
     v_cmd = S[C_V_PREV_IN_S] + frac * (S[C_V_NEXT_IN_S] - S[C_V_PREV_IN_S])
     S[X_CMD_IN], S[V_CMD_IN_S] = x_cmd, v_cmd
-    x_fb = S[ENC_POS_IN]
+    x_fb = S[ENC_POS_IN] * P[FEEDBACK_SIGN]
     err = x_cmd - x_fb
     S[POS_ERR_IN] = err
     pos = int(S[RING_POS])
@@ -148,9 +151,10 @@ def servo_update(S, P, segs, ring, n: int, dt_s: float) -> None:
                 volts += S[FRICTION_V]
             elif v_cmd < 0.0:
                 volts -= S[FRICTION_V]
+            volts *= P[SERVO_SIGN]
             S[ERR_INT_IN_S] += err * t_servo
     elif mode == MODE_DIRECT:
-        volts = S[DIRECT_V]
+        volts = S[DIRECT_V] * P[SERVO_SIGN]
     limit = P[OUT_LIMIT_V]
     if volts > limit:
         volts = limit

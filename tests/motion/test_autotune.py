@@ -1,6 +1,7 @@
 """MRAT / MAAT, the M02AE's auto-tune (softplc.motion.autotune): the tuning move's measurements
 against the simulated plant's own trace, the gain formulas and their damping-factor dependence,
-the control bits across scans, the unhappy paths' error codes and TuneStatus, determinism."""
+the control bits across scans, the unhappy paths' error codes and TuneStatus, determinism; the
+axis polarity (ServoPolarityBits) MRAT detects, and its effect on the positions and the loop."""
 
 from __future__ import annotations
 
@@ -16,11 +17,14 @@ from softplc.motion import autotune
 from softplc.motion.axis import (
     AXIS_FAULTED,
     AXIS_READY,
+    DEFAULT_GAINS,
     ERR_AXIS_FAULTED,
     ERR_EXECUTION_COLLISION,
     ERR_SERVO_OFF,
     ERR_SERVO_ON,
     ERR_TUNE,
+    FAULT_BIT_POSITION_ERROR,
+    SERVO_CONTROL,
     AxisConfig,
     ServoAxis,
 )
@@ -37,10 +41,9 @@ def plant():
     return load_plant_params(ROOT / "plant" / "festo_dng50_mpye5.yaml")  # the examples' plant
 
 
-def make_axis(plant, x0_in: float = 1.3, **inputs: float) -> ServoAxis:
-    ax = ServoAxis(AxisConfig("Axis1", x0_in=x0_in), plant)
-    ax.gains.update(inputs)  # as SSVs before the MRAT
-    return ax
+def make_axis(plant, x0_in: float = 1.3, **attributes: float) -> ServoAxis:
+    """An axis whose AXIS attributes start as `attributes` (the project's `attributes:`)."""
+    return ServoAxis(AxisConfig("Axis1", x0_in=x0_in, gains=DEFAULT_GAINS | attributes), plant)
 
 
 def run_until_tuned(ax: ServoAxis, step_ms: int = 1, limit_ms: int = 3000) -> int:
@@ -247,6 +250,123 @@ def test_a_fault_ends_the_tune(plant, control):
     run_until_tuned(ax)
     assert ax.state == AXIS_FAULTED and ax.tune_status == autotune.TUNE_DRIVE_FAULT
     assert bits(mc)["ER"] == 1 and bits(mc)["ERR"] == ERR_TUNE
+
+
+# ---- axis polarity (ServoPolarityBits) ---------------------------------------------------------------
+
+def attribute(ax: ServoAxis, name: str) -> float:
+    """What a GSV of the axis's attribute reads now."""
+    return next(a for a in ax.attributes() if a.name == name).get()
+
+
+@pytest.mark.parametrize("polarity", [1, 2])
+def test_a_wrong_polarity_ends_the_tune(plant, control, polarity):
+    """Bit 0 alone (the counts inverted) or bit 1 alone (the output inverted): the module's +3 V
+    moves the axis back as the module sees it; the move ends at the sample that sees it 0.01 in
+    back: TuneStatus 6, ER with ERR 14, no results, and MAAT has nothing to apply."""
+    ax, mc = tuned(plant, control, ServoPolarityBits=polarity)
+    assert ax.tune_status == autotune.TUNE_POLARITY and ax.state == AXIS_READY
+    assert bits(mc) == {"DN": 0, "ER": 1, "PC": 0, "IP": 0, "ERR": ERR_TUNE}
+    assert set(ax.tune_results.values()) == {0.0}
+    tr = ax.trace()
+    x, volts = tr[:, COL["x"]], tr[:, COL["V_com"]]
+    on = np.flatnonzero(volts != 0.0)
+    drive_sign = -1.0 if polarity == 2 else 1.0  # what the drive gets: -3 V with the output inverted
+    assert np.all(volts[on] * drive_sign > 2.99) and np.all(volts[on[-1] + 1:] == 0.0)
+    seen = (-1.0 if polarity == 1 else 1.0) * (x - 1.3)  # the travel as the module's feedback has it
+    reached = np.flatnonzero(np.abs(x - 1.3) >= autotune.POLARITY_TRAVEL_IN)[0]
+    assert np.all(np.sign(x[reached:] - 1.3) == drive_sign) and np.all(seen[reached:] < 0.0)  # the plant follows the drive
+    assert 0 <= on[-1] - reached <= 3  # off at the sample that sees it (the encoder: 1-2 ms late)
+    before = ax.gains["PositionProportionalGain"]
+    maat = control()
+    ax.execute_maat(maat, ax.t_s * 1e6)
+    ax.advance(ax.t_ns + MS)
+    assert bits(maat)["ERR"] == ERR_TUNE and ax.gains["PositionProportionalGain"] == before
+
+
+def test_both_polarities_inverted_cancel(plant, control):
+    """ServoPolarityBits 3: the module's forward move is the plant's reverse one, sample for sample:
+    the same output, travel and results as a reverse tune with the polarity normal; the positions
+    the module reports are the negated ones."""
+    inverted, _ = tuned(plant, control, x0_in=4.0, ServoPolarityBits=3)
+    normal, _ = tuned(plant, control, x0_in=4.0, TuningDirection=1.0)
+    assert inverted.tune_status == normal.tune_status == autotune.TUNE_SUCCESS
+    assert inverted.tune_results == normal.tune_results
+    assert inverted.gains["PositionServoBandwidth"] == normal.gains["PositionServoBandwidth"]
+    a, b = inverted.trace(), normal.trace()
+    for col in ("x", "V_com"):
+        assert np.array_equal(a[:, COL[col]], b[:, COL[col]])
+    assert np.array_equal(a[:, COL["x_plc"]], -b[:, COL["x_plc"]])
+    assert b[-1, COL["x"]] < 4.0 - 1.5
+
+
+def test_the_feedback_polarity_negates_the_positions(plant, control):
+    """Bit 0: the plant moves as before (the same output), what the module sees is negated."""
+    runs = {}
+    for polarity in (0, 1):
+        ax = make_axis(plant, ServoPolarityBits=polarity)
+        at_rest = attribute(ax, "ActualPosition")
+        ax.execute_mdo(control(), 0.0, 2.0)
+        ax.advance(300 * MS)
+        runs[polarity] = (at_rest, attribute(ax, "ActualPosition"), attribute(ax, "AverageVelocity"), ax.trace())
+    (rest0, x0, v0, tr0), (rest1, x1, v1, tr1) = runs[0], runs[1]
+    assert (rest0, rest1) == (1.3, -1.3) and x0 > 1.3 and v0 > 0.0
+    assert (x1, v1) == (-x0, -v0)
+    for col in ("x", "V_com"):
+        assert np.array_equal(tr0[:, COL[col]], tr1[:, COL[col]])
+    assert np.array_equal(tr0[:, COL["x_plc"]], -tr1[:, COL["x_plc"]])
+
+
+def closed_loop(plant, control, polarity: int) -> ServoAxis:
+    """Servo on at 1.3 in, an incremental move of +1 in at 10 in/s, 2 s."""
+    ax = make_axis(plant, ServoPolarityBits=polarity)
+    ax.execute_mso(control(), 0.0)
+    ax.execute_mam(control(), 10_000.0, 1, 1.0, 10.0, 50.0, 50.0)
+    for t_ms in range(1, 2001):
+        ax.advance(t_ms * MS)
+    return ax
+
+
+def test_the_polarity_in_the_closed_loop(plant, control):
+    """0 follows the move; 2 (the output inverted) sends the drive the negated output and the axis
+    goes the other way, to the retract stop; 1 (the feedback inverted) runs away to a position error
+    fault; 3 follows the move, physically mirrored (the module's +1 in is the rod's -1 in)."""
+    axes = {polarity: closed_loop(plant, control, polarity) for polarity in range(4)}
+    traces = {polarity: ax.trace() for polarity, ax in axes.items()}
+    x = {polarity: tr[:, COL["x"]] for polarity, tr in traces.items()}
+    assert axes[0].state == SERVO_CONTROL and x[0][-1] > 2.1
+    v0, v2 = traces[0][:, COL["V_com"]], traces[2][:, COL["V_com"]]
+    first = np.flatnonzero(v0 != 0.0)[0]
+    assert np.array_equal(x[0][: first + 1], x[2][: first + 1]) and np.array_equal(v2[: first + 1], -v0[: first + 1])
+    assert v0[first] > 0.0 and axes[2].state == SERVO_CONTROL and x[2][-1] == 0.0 and x[2].max() == 1.3
+    assert axes[1].state == AXIS_FAULTED and axes[1].fault_bits & FAULT_BIT_POSITION_ERROR and x[1][-1] > 2.3
+    assert axes[3].state == SERVO_CONTROL and x[3][-1] < 0.5 and x[3].max() == 1.3
+    assert attribute(axes[3], "ActualPosition") == pytest.approx(-x[3][-1], abs=0.01)
+    assert attribute(axes[3], "ServoOutputLevel") == traces[3][-1, COL["V_com"]]
+
+
+def test_ladder_polarity(motion_plc):
+    """The project's ServoPolarityBits 2: MRAT ends with TuneStatus 6 and ER (ERR 14), MAAT then
+    errors; an SSV of 3 before a second MRAT (the axis, at 4 in, has room for the rod's reverse
+    move) and it succeeds. GSV reads the attribute as a DINT."""
+    rungs = ["XIC(Fix)SSV(AXIS,Axis1,ServoPolarityBits,Bits3);",
+             "XIC(Go)MRAT(Axis1,Tune);",
+             "XIC(Tune.ER)MAAT(Axis1,Apply);",
+             "GSV(AXIS,Axis1,TuneStatus,Status)GSV(AXIS,Axis1,ServoPolarityBits,Bits)GSV(AXIS,Axis1,PositionProportionalGain,Kp);"]
+    tags = {"Go": {"type": "BOOL", "value": 1}, "Fix": "BOOL", "Bits3": {"type": "DINT", "value": 3},
+            "Tune": "MOTION_INSTRUCTION", "Apply": "MOTION_INSTRUCTION", "Status": "DINT", "Bits": "DINT", "Kp": "REAL"}
+    ctl = motion_plc(rungs, tags, axis={"x0_in": 4.0, "attributes": {"ServoPolarityBits": 2}})
+    ctl.run_for(0.2)
+    assert ctl.read("Status") == autotune.TUNE_POLARITY and ctl.read("Bits") == 2
+    assert (ctl.read("Tune.ER"), ctl.read("Tune.ERR")) == (1, ERR_TUNE)
+    assert (ctl.read("Apply.ER"), ctl.read("Apply.ERR")) == (1, ERR_TUNE)
+    assert ctl.read("Kp") == pytest.approx(DEFAULT_GAINS["PositionProportionalGain"])
+    ctl.write("Go", 0)
+    ctl.write("Fix", 1)
+    ctl.run_for(0.01)
+    ctl.write("Go", 1)
+    ctl.run_for(0.6)
+    assert ctl.read("Bits") == 3 and ctl.read("Status") == autotune.TUNE_SUCCESS and ctl.read("Tune.PC") == 1
 
 
 # ---- determinism ----------------------------------------------------------------------------------

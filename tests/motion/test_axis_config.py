@@ -72,6 +72,8 @@ AXIS_MISTAKES = [
     ({"tune_position_ratio": 0.0}, "'tune_position_ratio' must be a number > 0", "tune_position_ratio"),
     ({"tune_timeout_s": 100.0}, "'tune_timeout_s' must be a number > 0 and <= 60.0", "tune_timeout_s"),
     ({"attributes": {"DampingFactor": -0.8}}, "DampingFactor must be a finite number >= 0", "DampingFactor"),
+    ({"attributes": {"ServoPolarityBits": 4}}, "ServoPolarityBits must be 0-3 (bit 0 feedback", "ServoPolarityBits"),
+    ({"attributes": {"ServoPolarityBits": 1.5}}, "ServoPolarityBits must be 0-3", "ServoPolarityBits"),
 ]
 
 
