@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import write_project
 
 from softplc.apps.cli import main
 from softplc.apps.tuning import ga
@@ -41,8 +40,8 @@ LOOP_TASKS = [{"name": "T", "type": "periodic", "period_ms": 10, "priority": 1, 
 
 
 @pytest.fixture
-def loop(tmp_path) -> Path:
-    return write_project(tmp_path, LOOP_TAGS, LOOP_RUNGS, tasks=LOOP_TASKS, name="loop.yaml")
+def loop(project_file) -> Path:
+    return project_file(LOOP_TAGS, LOOP_RUNGS, tasks=LOOP_TASKS, name="loop.yaml")
 
 
 def one_line_error(capsys, argv: list[str], needle: str) -> str:
@@ -112,8 +111,8 @@ def test_bad_options_are_one_line_errors(loop, capsys, tmp_path, extra, needle):
     one_line_error(capsys, ["tune", str(loop), "--params", "Kp=0:1", "--out", str(tmp_path / "o"), *extra], needle)
 
 
-def test_a_project_without_a_periodic_task_is_refused(tmp_path, capsys):
-    path = write_project(tmp_path, LOOP_TAGS, LOOP_RUNGS)
+def test_a_project_without_a_periodic_task_is_refused(tmp_path, capsys, project_file):
+    path = project_file(LOOP_TAGS, LOOP_RUNGS)
     one_line_error(capsys, ["tune", str(path), "--params", "Kp=0:1", "--trajectory", "step:1", "--out", str(tmp_path / "o")],
                    "no periodic task")
 

@@ -7,7 +7,6 @@ import operator
 import socket
 
 import pytest
-from conftest import write_project
 from test_tune_commands import LOOP_RUNGS, LOOP_TAGS, LOOP_TASKS, one_line_error
 
 from softplc.apps.executor import dask_address
@@ -36,8 +35,8 @@ def test_executor_addresses():
 
 
 @pytest.mark.parametrize("method", ["de", "ga"])
-def test_a_search_on_dask_matches_the_local_one(scheduler, tmp_path, method):
-    loop = write_project(tmp_path, LOOP_TAGS, LOOP_RUNGS, tasks=LOOP_TASKS, name="loop.yaml")
+def test_a_search_on_dask_matches_the_local_one(scheduler, tmp_path, method, project_file):
+    loop = project_file(LOOP_TAGS, LOOP_RUNGS, tasks=LOOP_TASKS, name="loop.yaml")
     for name, executor in (("local", None), ("dask", scheduler)):
         run_tune(str(loop), "Kp=0:5,Kd=0:2", "step:1", tmp_path / name, objective="itae", seconds=0.3, popsize=6,
                  generations=2, seed=3, method=method, executor=executor, jobs=1, progress=None, report=False)
@@ -58,8 +57,8 @@ def free_port() -> int:
         return s.getsockname()[1]  # closed again: nothing listens there
 
 
-def test_an_unreachable_scheduler_is_one_line_exit_2(tmp_path, capsys):
-    loop = write_project(tmp_path, LOOP_TAGS, LOOP_RUNGS, tasks=LOOP_TASKS, name="loop.yaml")
+def test_an_unreachable_scheduler_is_one_line_exit_2(tmp_path, capsys, project_file):
+    loop = project_file(LOOP_TAGS, LOOP_RUNGS, tasks=LOOP_TASKS, name="loop.yaml")
     port = free_port()
     one_line_error(capsys, ["tune", str(loop), "--params", "Kp=0:1", "--trajectory", "step:1", "--out", str(tmp_path / "o"),
                             "--executor", f"dask://127.0.0.1:{port}"], f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}")
