@@ -3,6 +3,7 @@ GA-PD gain sets of `softplc experiment seed003|seed004` (docs/validation.md "See
 docs/tuning.md "The seed 003/004 rigs").
 
     python docs/make_seed003_004_tuning.py [--work out/seed003_004_tuning] [--jobs 2] [--only seed003:de:positioning,...]
+        [--gains-from-examples]
 
 For each rig: `softplc identify friction --plant` fits the Stribeck parameters (DE 30 x 50, seed 0)
 to the plant file's friction-velocity curve, converted here from the plant's piston units (lb, in/s)
@@ -12,8 +13,16 @@ identified friction, the case's trajectory made by the program: `--trajectory pr
 papers' settings: population 30, 50 generations, seed 0, objective `paper` over the experiment's
 run length. Seed 003: DE; seed 004: DE and GA. The 2 kg cases are retuned on a copy of the rotary
 plant file with the loaded equivalent mass (seed004_rotary_2kg.yaml in the work folder).
+Then the papers' second search (seed 003 Figs 14/18, seed 004 Figs 10/13: "each set of the controller
+parameters was used in the friction parameter identification of the corresponding algorithm, and the
+friction parameters tested in Section 3.3 were selected as the initial parameters"): with the tuned
+Kp, Kd fixed, the same method searches Fs, Fc, Vs, Sigma in closed loop on the same case and
+objective, each within REIDENTIFY_SPAN of the curve fit (seed 004's GA "extends this set of
+parameters around the left and right sides"); the set's friction is that search's best.
 One case after another, each on --jobs local workers; a case whose DIR/best.yaml exists is not run
-again, so an interrupted regeneration resumes. The gain-set files list every case that has a
+again, so an interrupted regeneration resumes. --gains-from-examples takes a case's tuned Kp, Kd from
+the current gain-set file where its first search has no best.yaml (the file holds that search's
+result: the same seed gives the same gains), so the second search can be rerun alone. The gain-set files list every case that has a
 result; their header says the commands, the seed and the date.
 """
 
@@ -46,6 +55,9 @@ BOUNDS = {
     "seed004": "Kp=0:0.02,Kd=0:0.005",
 }
 METHODS = {"seed003": ("de",), "seed004": ("de", "ga")}
+FRICTION_TAGS = ("Fs", "Fc", "Vs", "Sigma")
+#: the second search's bounds: this factor range times each curve-fit value (chosen: +-50 %)
+REIDENTIFY_SPAN = (0.5, 1.5)
 
 
 def softplc(*args: str) -> str:
@@ -89,19 +101,30 @@ def loaded_plant(work: Path, mass_kg: float) -> Path:
     return path
 
 
-def tune(seed: str, method: str, case, fixed: dict[str, float], work: Path, jobs: int) -> tuple[dict[str, float], str] | None:
-    out = work / seed / f"{method}_{case.name}"
+def search_args(seed: str, method: str, case, params: str, fixed: dict[str, float], out: Path) -> list[str]:
+    """The `softplc tune` arguments searching `params` on `case` with `fixed` tag values."""
     sets = {"RefMode": case.ref_mode, "RefAmp": case.amplitude, "RefFreq": case.freq_hz, **fixed}
-    args = ["tune", PROTOCOLS[seed].project, "--params", BOUNDS[seed], "--trajectory", "project",
+    args = ["tune", PROTOCOLS[seed].project, "--params", params, "--trajectory", "project",
             "--set", ",".join(f"{k}={v!r}" for k, v in sets.items()), "--for", f"{case.duration_s:g}",
-            "--method", method, "--popsize", "30", "--generations", "50", "--seed", str(SEED), "--jobs", str(jobs)]
+            "--method", method, "--popsize", "30", "--generations", "50", "--seed", str(SEED)]
     if case.mass_kg is not None:
-        args += ["--plant", str(loaded_plant(work, case.mass_kg))]
-    args += ["--out", str(out)]
+        args += ["--plant", str(loaded_plant(out.parent.parent, case.mass_kg))]
+    return args + ["--out", str(out)]
+
+
+def search(seed: str, method: str, case, params: str, fixed: dict[str, float], out: Path, jobs: int) -> tuple[dict[str, float], str]:
+    """Run the search (unless out/best.yaml exists): its best tags and its command."""
+    args = search_args(seed, method, case, params, fixed, out)
+    args[-2:-2] = ["--jobs", str(jobs)]
     command = "softplc " + " ".join(shlex.quote(a) for a in args)
     if not (ROOT / out / "best.yaml").is_file():
         softplc(*args)
     return yaml.safe_load((ROOT / out / "best.yaml").read_text())["tags"], command
+
+
+def reidentify_bounds(friction: dict[str, float]) -> str:
+    lo, hi = REIDENTIFY_SPAN
+    return ",".join(f"{tag}={lo * friction[tag]!r}:{hi * friction[tag]!r}" for tag in FRICTION_TAGS)
 
 
 def write_sets(seed: str, friction: dict[str, float], fcommand: str, sets: dict[str, dict[str, float]],
@@ -112,7 +135,8 @@ def write_sets(seed: str, friction: dict[str, float], fcommand: str, sets: dict[
             f"#   {fcommand}", "#   (its best.yaml converted from lb, in/s of piston to N, rig unit/s: docs/make_seed003_004_tuning.py)",
             *(f"#   {c}" for c in commands),
             "# Set NAME = METHOD_CASE: it runs in that case only, with the controller pd_ff (seed003_004_protocol.TUNED).",
-            "# Fs/Fc/Vs/Sigma: the identified friction; Kp/Kd: the tuner's best (exact float reprs)."]
+            "# Kp/Kd: the first search's best; Fs/Fc/Vs/Sigma: the second search's (closed loop, around the curve fit above;",
+            "# exact float reprs)."]
     body = {name: {k: float(v) for k, v in values.items()} for name, values in sets.items()}
     path.write_text("\n".join(head) + "\n" + yaml.safe_dump(body, sort_keys=False))
 
@@ -122,6 +146,8 @@ def main() -> None:
     ap.add_argument("--work", default="out/seed003_004_tuning", help="the tuners' output folders")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", help="SEED:METHOD:CASE,... (default: every case, in the papers' order)")
+    ap.add_argument("--gains-from-examples", action="store_true",
+                    help="Kp, Kd from the current gain-set files where a first search has no best.yaml")
     args = ap.parse_args()
     work = Path(args.work)  # relative to the checkout (the commands run there), as the headers quote it
     (ROOT / work).mkdir(parents=True, exist_ok=True)
@@ -132,17 +158,30 @@ def main() -> None:
         hand = protocol.gain_sets["hand"]
         fixed = {**protocol.controllers["pd_ff"], **{k: v for k, v in hand.items() if k not in ("Kp", "Kd")}, **friction}
         sets, commands = {}, []
+        examples = ROOT / "examples" / f"{seed}_tuned_gains.yaml"
+        shipped_sets = yaml.safe_load(examples.read_text()) if args.gains_from_examples else {}
         for method in METHODS[seed]:
             for case in protocol.cases:
                 name = f"{method}_{case.name}"
                 if only is not None and f"{seed}:{method}:{case.name}" not in only \
                         and not (ROOT / work / seed / name / "best.yaml").is_file():
                     continue
-                gains, command = tune(seed, method, case, fixed, work, args.jobs)
-                sets[name] = {**gains, **friction}
+                first = work / seed / name
+                if not (ROOT / first / "best.yaml").is_file() and name in shipped_sets:
+                    gains = {k: shipped_sets[name][k] for k in ("Kp", "Kd")}
+                    first_args = search_args(seed, method, case, BOUNDS[seed], fixed, first)
+                    commands.append("softplc " + " ".join(shlex.quote(a) for a in first_args)
+                                    + "   (not rerun: Kp, Kd as the previous file had them, --gains-from-examples)")
+                else:
+                    gains, command = search(seed, method, case, BOUNDS[seed], fixed, first, args.jobs)
+                    commands.append(command)
+                others = {k: v for k, v in fixed.items() if k not in FRICTION_TAGS}
+                refit, command = search(seed, method, case, reidentify_bounds(friction), {**others, **gains},
+                                        work / seed / f"{name}_friction", args.jobs)
+                sets[name] = {**gains, **{tag: refit[tag] for tag in FRICTION_TAGS}}
                 commands.append(command)
         if sets:
-            write_sets(seed, friction, fcommand, sets, commands, ROOT / "examples" / f"{seed}_tuned_gains.yaml")
+            write_sets(seed, friction, fcommand, sets, commands, examples)
         assert all(math.isfinite(v) for s in sets.values() for v in s.values())
 
 

@@ -77,3 +77,19 @@ def test_a_tuned_set_must_name_a_method_and_case(tmp_path, capsys):
     bad.write_text("de_spiral: {Kp: 1.0}\n", encoding="utf-8")
     with pytest.raises(Exception, match="de_spiral are not METHOD_CASE"):
         s34.run_suite("seed003", tmp_path / "o", tuned=bad, progress=None, report=False)
+
+
+def test_the_closed_loop_friction_search_beats_the_curve_fit_and_repeats(tmp_path):
+    """The papers' second search (docs/make_seed003_004_tuning.py): the friction tags searched in
+    closed loop around the curve fit, with the gains fixed, lower the objective and repeat."""
+    project = str(shipped(PROTOCOLS["seed003"].project))
+    fit = {"Fs": 28.61, "Fc": 7.333, "Vs": 1.250, "Sigma": 0.3958}  # Table 2 (identify friction --plant)
+    bounds = ",".join(f"{tag}={0.5 * v}:{1.5 * v}" for tag, v in fit.items())
+    fixed = FIXED["seed003"] + ",Kp=3.0,Kd=0.01"
+    cosim = tune_problem(project, bounds, "project", seconds=SECONDS, fixed=fixed)
+    fit_j = objective_value("paper", cosim.run(list(fit.values())), cosim.problem.period_ns / 1e9)
+    runs = [run_tune(project, bounds, "project", tmp_path / f"r{i}", seconds=SECONDS, popsize=6, generations=3,
+                     seed=3, jobs=1, fixed=fixed, progress=None, report=False) for i in range(2)]
+    assert runs[0].best["best"] < fit_j
+    assert all(0.5 * fit[t] <= runs[0].best["params"][t] <= 1.5 * fit[t] for t in fit)
+    assert (tmp_path / "r0" / "best.yaml").read_bytes() == (tmp_path / "r1" / "best.yaml").read_bytes()

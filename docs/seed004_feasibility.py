@@ -1,0 +1,130 @@
+"""Can any PD reach seed 004's plain-PD sine error on the printed rotary rig? (docs/validation.md
+"Seeds 003/004", "Is the table's PD claim reachable?")
+
+    python docs/seed004_feasibility.py [--work out/seed004_feasibility] [--jobs 2]
+
+Two answers, side by side:
+
+1. The paper's own linearised model (eqs 14-15) with its Table 3 constants: the natural frequency
+   and damping of the valve-actuator transfer function, and the loop gain the claim needs. A PD on
+   the type-1 plant K*wn^2/(s*(s^2 + 2*zeta*wn*s + wn^2)) has the velocity constant Kv = K*kp, and
+   a sine of amplitude A at f Hz tracks with a velocity lag 2*pi*f*A/Kv; the claimed 0.85 deg on
+   20 deg / 0.5 Hz needs Kv >= 74 1/s. Routh on s^3 + 2*zeta*wn*s^2 + wn^2*(1 + K*kd)*s + wn^2*K*kp
+   bounds it by 2*zeta*wn*(1 + K*kd): derivative gain lifts the bound only by moving the
+   resonance up to wn*sqrt(1 + K*kd), where the valve's lag and the sampling take the margin.
+2. softplc's nonlinear rig (plant/seed004_rotary.yaml, the experiment's ladder PD): the best max
+   error over a Kp x Kd grid of the `pd` controller on the sine case, for the printed rig and for
+   variants that are NOT the paper's (the inertia J / 10, J / 100, the viscous friction x 10): how far
+   the rig would have to differ from its printed constants before the claim comes within reach.
+
+The grid runs through `softplc experiment seed004` (run_suite) on project copies whose only change
+is the plant file; results go to WORK/<variant>/results.json. Nothing here feeds a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from softplc.apps.experiments.seed003_004 import run_suite
+from softplc.apps.experiments.seed003_004_protocol import KG_PER_LB_S2_IN
+
+# seed 004 Table 3 (names read alphabetically, docs/plant.md), SI
+A_P, D_F, J, M_P, V0 = 3.4636e-4, 0.014, 1.678e-3, 2.1, 1.6767e-5
+KAPPA, R_GAS, T_S = 1.4, 287.0, 293.0
+P0 = 0.4013e6           # Pa: the rig's reset pressure (plant/seed004_rotary.yaml, chosen: (ps + pe)/2)
+C2_SEED003 = 9.74367e-11  # kg/(s*Pa): seed 003 Table 3's k2 for the same MPYE-5-M5 (seed 004 prints none)
+AMP_DEG, FREQ_HZ, CLAIM_PD_DEG = 20.0, 0.5, 0.85
+KP_GRID = (0.0025, 0.005, 0.01, 0.02, 0.04, 0.08)      # V/deg
+KD_GRID = (0.0, 0.0005, 0.001, 0.002, 0.004, 0.008)    # V*s/deg
+MASS_LINE = "mass: {value: 0.21953, unit: lb*s^2/in"
+VISCOUS_LINE = "viscous: {value: 0.70969, unit: lb*s/in"
+
+
+def rack_mass_lb_s2_in(j: float) -> float:
+    return (2 * M_P + 4 * j / D_F**2) / KG_PER_LB_S2_IN
+
+
+#: variant -> (plant-file line, replacement value); the rack mass is 2*m_p + 4*J/d_f^2
+VARIANTS = {
+    "printed": None,
+    "J/10": (MASS_LINE, rack_mass_lb_s2_in(J / 10)),
+    "J/100": (MASS_LINE, rack_mass_lb_s2_in(J / 100)),
+    "viscous x10": (VISCOUS_LINE, 7.0969),
+}
+
+
+def linear_model() -> dict[str, float]:
+    """Eq 15 with Table 3: wn (rad/s), zeta (with seed 003's c2), and the claim's Kv (1/s)."""
+    inertia = M_P * D_F**2 + 2 * J
+    wn = math.sqrt(2 * KAPPA * A_P**2 * D_F**2 * P0 / (inertia * V0))
+    zeta = 0.5 * C2_SEED003 * KAPPA * R_GAS * T_S * math.sqrt(inertia / (2 * KAPPA * A_P**2 * D_F**2 * P0 * V0))
+    kv_needed = 2 * math.pi * FREQ_HZ * AMP_DEG / CLAIM_PD_DEG
+    return {"wn_rad_s": wn, "fn_hz": wn / (2 * math.pi), "zeta": zeta, "kv_needed_1_s": kv_needed,
+            "kv_bound_kd0_1_s": 2 * zeta * wn, "one_plus_K_kd_needed": kv_needed / (2 * zeta * wn)}
+
+
+def variant_project(work: Path, name: str, change) -> Path:
+    """A copy of the seed 004 project whose plant file has `change` applied (absolute paths inside)."""
+    src = ROOT / "examples" / "seed004_rotary.yaml"
+    doc = yaml.safe_load(src.read_text())
+    plant = (src.parent / doc["plant"]).resolve()
+    folder = work / name.replace("/", "_").replace(" ", "_")
+    folder.mkdir(parents=True, exist_ok=True)
+    if change is not None:
+        line, value = change
+        text = plant.read_text()
+        if line not in text:
+            raise SystemExit(f"{plant}: no line '{line}...': update {Path(__file__).name}")
+        plant = folder / "plant.yaml"
+        head, rest = line.split("{value: ")
+        plant.write_text(text.replace(line, f"{head}{{value: {value!r}," + rest.split(",", 1)[1]))
+    doc["plant"] = str(plant)
+    for program in doc["programs"].values():
+        for routine in program["routines"].values():
+            routine["file"] = str((src.parent / routine["file"]).resolve())
+    project = folder / "project.yaml"
+    project.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return project
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--work", default="out/seed004_feasibility")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    work = (ROOT / args.work).resolve()
+    work.mkdir(parents=True, exist_ok=True)
+    lin = linear_model()
+    print("eq 15, Table 3 (p0 0.40 MPa, c2 = seed 003's k2): "
+          f"wn {lin['wn_rad_s']:.1f} rad/s ({lin['fn_hz']:.2f} Hz), zeta {lin['zeta']:.4f}; "
+          f"the claim's {CLAIM_PD_DEG} deg needs Kv >= {lin['kv_needed_1_s']:.0f} 1/s, "
+          f"the PD bound without kd is {lin['kv_bound_kd0_1_s']:.2f} 1/s: 1 + K*kd >= {lin['one_plus_K_kd_needed']:.0f}")
+    grid = work / "grid.yaml"
+    grid.write_text(yaml.safe_dump({f"kp{kp}_kd{kd}": {"Kp": kp, "Kd": kd} for kp in KP_GRID for kd in KD_GRID}))
+    summary = {"linear": lin, "grid": {"Kp": KP_GRID, "Kd": KD_GRID}, "variants": {}}
+    print(f"{'variant':<12} best max error (deg) at Kp, Kd      paper PD {CLAIM_PD_DEG}")
+    for name, change in VARIANTS.items():
+        project = variant_project(work, name, change)
+        rows = run_suite("seed004", project.parent, cases="sine", controllers="pd", gain_sets=grid, project=project,
+                         jobs=args.jobs, progress=None, report=False, tuned=work / "none.yaml")
+        rows = [r for r in rows if r["gain_set"] != "hand"]
+        best = min(rows, key=lambda r: r["max_error"])
+        summary["variants"][name] = {"best_max_error_deg": best["max_error"], "Kp": best["tags"]["Kp"],
+                                     "Kd": best["tags"]["Kd"],
+                                     "table": {r["gain_set"]: r["max_error"] for r in rows}}
+        print(f"{name:<12} {best['max_error']:8.3f}  at Kp {best['tags']['Kp']:g} V/deg, Kd {best['tags']['Kd']:g} V*s/deg")
+    (work / "summary.json").write_text(json.dumps(summary, indent=1))
+    print(f"wrote {work / 'summary.json'}")
+
+
+if __name__ == "__main__":
+    main()
