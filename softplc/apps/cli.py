@@ -8,7 +8,7 @@
     softplc profile PROJECT.yaml --for SECONDS --out DIR [--plant FILE.yaml] [--io io/FILE.yaml] [--realtime [--rt-priority N]]
     softplc plant-server [PLANT.yaml] [--modbus HOST:PORT] [--can socketcand:HOST:PORT[:CH] | --can-hub HOST:PORT] [--allow-remote] [--axis-config PROJECT.yaml] [--axis NAME] [--watchdog-ms MS] [--for S]
     softplc tune PROJECT.yaml --params TAG=LO:HI,... --trajectory step:A|sine:A:F|csv:FILE|project --out DIR [--objective paper|iae|ise|itae] [--method de|ga] [--seed N] [--executor local|dask://HOST:PORT] [--jobs N]
-    softplc identify friction (--data FILE.csv | --plant FILE.yaml) --out DIR [--method de|ga] [--seed N] [--executor ...] [--jobs N]
+    softplc identify friction (--data FILE.csv | --plant FILE.yaml [--trace RUN.csv]) --out DIR [--method de|ga] [--seed N] [--executor ...] [--jobs N]
     softplc experiment open-loop --volts V1,V2,... --out DIR [--plant FILE.yaml]
     softplc experiment seed001 --out DIR [--groups no_load,load,vertical,sweep] [--jobs N]
     softplc experiment chapter7 --out DIR [--controllers pi,vsc,fuzzy] [--trajectories ramp,cam,quadsine] [--params 'ramp=1,10;cam=0.5'] [--plant FILE.yaml] [--jobs N]
@@ -316,12 +316,14 @@ def cmd_tune(args) -> int:
 def cmd_identify_friction(args) -> int:
     from softplc.apps.tuning.tune import run_identify_friction
 
-    keys = ("data", "plant", "params", "names", "method", "seed", "out", "executor", "jobs", "popsize", "generations")
-    h = run_identify_friction(args.out, data=args.data, plant=args.plant, params=args.params, names=args.names, method=args.method,
+    keys = ("data", "plant", "trace", "params", "names", "method", "seed", "out", "executor", "jobs", "popsize", "generations")
+    h = run_identify_friction(args.out, data=args.data, plant=args.plant, trace=args.trace, params=args.params, names=args.names,
+                              method=args.method,
                               seed=args.seed, executor=args.executor, jobs=args.jobs, popsize=args.popsize, generations=args.generations,
                               command=_command("softplc identify friction", args, keys))
     best = h.best
-    print(f"{h.evaluations} fits in {h.wall_s:.1f} s wall: mean squared residual {best['best']:.6g} with "
+    print(f"{h.evaluations} fits in {h.wall_s:.1f} s wall: mean squared {'position ' if args.trace else ''}residual "
+          f"{best['best']:.6g} with "
           + ", ".join(f"{n}={v:.6g}" for n, v in best["params"].items()) + f"; wrote {Path(args.out)}/best.yaml, history.json, report.md")
     return 0
 
@@ -623,9 +625,13 @@ def _tune_parsers(sub) -> None:
     t.set_defaults(func=cmd_tune)
     i = sub.add_parser("identify", help="identify model parameters from data")
     isub = i.add_subparsers(dest="what", required=True)
-    fr = isub.add_parser("friction", help="fit the Stribeck friction (Fs, Fc, vs, sigma) to a friction-velocity curve (docs/tuning.md)")
+    fr = isub.add_parser("friction", help="fit the Stribeck friction (Fs, Fc, vs, sigma) to a friction-velocity curve or a "
+                                          "recorded open-loop run (docs/tuning.md)")
     fr.add_argument("--data", metavar="FILE.csv", help="the measured curve: rows v, F (a header row is skipped)")
-    fr.add_argument("--plant", metavar="FILE.yaml", help="simulate the curve from this plant file's Stribeck friction instead")
+    fr.add_argument("--plant", metavar="FILE.yaml", help="simulate the curve from this plant file's Stribeck friction instead; "
+                                                         "with --trace, the model whose friction is fitted")
+    fr.add_argument("--trace", metavar="FILE.csv", help="a recorded open-loop run: rows t (s), u (V, the valve command), "
+                                                        "x (in, piston position); needs --plant")
     fr.add_argument("--params", metavar="NAME=LO:HI,...", help="bounds for Fs, Fc, vs, sigma (default: from the data's ranges)")
     fr.add_argument("--names", default="Fs,Fc,Vs,Sigma", metavar="A,B,C,D", help="the tags best.yaml gives Fs, Fc, vs, sigma (default Fs,Fc,Vs,Sigma)")
     _search_options(fr)

@@ -93,35 +93,49 @@ def trajectory(spec: str, period_s: float, samples: int) -> np.ndarray | None:
         amp, _, freq = rest.partition(":")
         return _number(amp, "--trajectory", spec) * np.sin(2 * math.pi * _number(freq, "--trajectory", spec) * t)
     if kind == "csv" and rest:
-        ts, rs = read_pairs(rest, "--trajectory", ("t", "ref"))
+        ts, rs = read_columns(rest, "--trajectory", ("t", "ref"))
         if np.any(np.diff(ts) <= 0):
             raise SoftPLCError(f"softplc: --trajectory: {rest}: t must increase from row to row")
         return np.interp(t, ts, rs)
     raise SoftPLCError(f"softplc: --trajectory: '{spec}' is not step:AMP, sine:AMP:FREQ_HZ, csv:FILE or project")
 
 
-def read_pairs(path: str, option: str, columns: tuple[str, str]) -> tuple[np.ndarray, np.ndarray]:
-    """Two numeric columns of a CSV file (a header row of names is skipped); SoftPLCError naming
-    FILE:LINE for a row that is not two finite numbers, or a file with fewer than two rows."""
-    a, b = [], []
+_COUNT_WORDS = {2: "two", 3: "three"}
+
+
+def read_rows(path: str, option: str, columns: tuple[str, ...]) -> tuple[np.ndarray, list[int]]:
+    """The first len(columns) numeric columns of a CSV file as an array (a row per data row; a
+    header row of names is skipped) and each row's line number; SoftPLCError naming FILE:LINE
+    for a row that is not that many finite numbers, or a file with fewer than two rows."""
+    n = len(columns)
+    rows: list[list[float]] = []
+    lines: list[int] = []
     try:
         with open(path, newline="", encoding="utf-8") as f:
             for line, row in enumerate(csv.reader(f), 1):
                 if not row or all(not c.strip() for c in row):
                     continue
                 try:
-                    x, y = (float(c) for c in row[:2]) if len(row) >= 2 else (None, None)
+                    values = [float(c) for c in row[:n]] if len(row) >= n else None
                 except ValueError:
-                    if line == 1 and not a:  # the header
+                    if line == 1 and not rows:  # the header
                         continue
-                    x = None
-                if x is None or not (math.isfinite(x) and math.isfinite(y)):
-                    raise SoftPLCError(f"{path}:{line}: expected two numbers ({', '.join(columns)}), got '{','.join(row)[:40]}'")
-                a.append(x)
-                b.append(y)
+                    values = None
+                if values is None or not all(math.isfinite(v) for v in values):
+                    raise SoftPLCError(f"{path}:{line}: expected {_COUNT_WORDS.get(n, n)} numbers ({', '.join(columns)}), "
+                                       f"got '{','.join(row)[:40]}'")
+                rows.append(values)
+                lines.append(line)
     except OSError as exc:
         raise SoftPLCError(f"softplc: {option}: cannot read '{path}': {exc.strerror or exc}") from None
-    if len(a) < 2:
+    except UnicodeDecodeError:
+        raise SoftPLCError(f"softplc: {option}: {path} is not a UTF-8 text file") from None
+    if len(rows) < 2:
         raise SoftPLCError(f"softplc: {option}: {path}: needs at least two rows of {', '.join(columns)}")
-    return np.array(a), np.array(b)
+    return np.array(rows), lines
+
+
+def read_columns(path: str, option: str, columns: tuple[str, ...]) -> tuple[np.ndarray, ...]:
+    """`read_rows`'s columns, one array each."""
+    return tuple(read_rows(path, option, columns)[0].T)
 

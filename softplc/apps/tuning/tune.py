@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
@@ -32,7 +34,7 @@ from softplc.apps.tuning.objectives import (
     OBJECTIVES,
     parse_bounds,
     parse_fixed,
-    read_pairs,
+    read_columns,
     trajectory,
 )
 from softplc.apps.tuning.report import write_outputs
@@ -122,24 +124,24 @@ def run_tune(project: str, params: str, trajectory_spec: str, out: str | Path, *
     return history
 
 
-def run_identify_friction(out: str | Path, *, data: str | None = None, plant: str | None = None, params: str | None = None,
-                          names: str = "Fs,Fc,Vs,Sigma", method: str = "de", seed: int = 0, executor: str | None = None,
-                          jobs: int | None = None, popsize: int = 30, generations: int = 50,
+def run_identify_friction(out: str | Path, *, data: str | None = None, plant: str | None = None, trace: str | None = None,
+                          params: str | None = None, names: str = "Fs,Fc,Vs,Sigma", method: str = "de", seed: int = 0,
+                          executor: str | None = None, jobs: int | None = None, popsize: int = 30, generations: int = 50,
                           progress: IO[str] | str | None = "stderr", command: str = "", report: bool = True) -> History:
-    """Fit the Stribeck parameters to `data` (CSV v, F) or to the curve of `plant`'s friction section
-    (`softplc identify friction`); writes as `run_tune`."""
+    """Fit the Stribeck parameters (`softplc identify friction`) to `data` (CSV v, F), to the curve
+    of `plant`'s friction section, or (`trace` with `plant`) to a recorded open-loop run (CSV t, u, x)
+    of the plant file's model; writes as `run_tune`."""
     _check_common(method, "paper", 1.0, popsize, generations)
+    if trace is not None and (plant is None or data is not None):
+        raise SoftPLCError("softplc: identify friction: --trace needs --plant FILE.yaml (the model whose friction is fitted), "
+                           "and no --data")
     if (data is None) == (plant is None):
         raise SoftPLCError("softplc: identify friction: give --data FILE.csv or --plant FILE.yaml (one of them)")
-    true = None
-    if data is not None:
-        v, f = read_pairs(data, "--data", ("v", "F"))
-    else:
-        v, f, true = friction.curve_from_plant(plant)
     tags = [t.strip() for t in names.split(",")]
     if len(tags) != 4 or not all(tags):
         raise SoftPLCError(f"softplc: --names: '{names}' is not four tag names (for Fs, Fc, vs, sigma)")
-    bounds = friction.default_bounds(v, f)
+    fit = _trace_fit(plant, trace) if trace is not None else _curve_fit(data, plant)
+    bounds = fit.bounds
     if params:
         given = {n.casefold(): (lo, hi) for n, lo, hi in parse_bounds(params)}
         unknown = [n for n in given if n not in {m.casefold() for m in friction.NAMES}]
@@ -148,12 +150,42 @@ def run_identify_friction(out: str | Path, *, data: str | None = None, plant: st
         bounds = [given.get(m.casefold(), b) for m, b in zip(friction.NAMES, bounds)]
     out = Path(out)
     make_out_dir(out)
-    history = _run_search(method, functools.partial(friction.friction_cost, v, f), list(friction.NAMES), bounds, popsize,
-                          generations, seed, executor, jobs, progress)
+    history = _run_search(method, fit.cost, list(friction.NAMES), bounds, popsize, generations, seed, executor, jobs, progress)
     best = history.best["params"]
     x = [best[n] for n in friction.NAMES]
+    notes = list(fit.notes)
+    if fit.true is not None:
+        notes.append("The plant's own values: " + ", ".join(f"{n} = {fit.true[n]:.6g}" for n in friction.NAMES) + ".")
+    meta = {"title": "softplc identify friction", "command": command, "method": method, "objective": fit.objective,
+            "popsize": popsize, "generations": generations, "seed": seed, "data": Path(data).name if data else None,
+            "plant": Path(plant).name if plant else None, "trace": Path(trace).name if trace else None,
+            "bounds": dict(zip(friction.NAMES, bounds)), "tags": dict(zip(friction.NAMES, tags))}
+    write_outputs(out, history, ["softplc identify friction: the Stribeck parameters as the friction feedforward's tags"],
+                  meta, dict(zip(tags, x)), functools.partial(fit.draw, x), fit.title, notes, report)
+    return history
 
-    def draw(ax) -> None:
+
+@dataclass(frozen=True)
+class _FrictionFit:
+    """What `identify friction` minimises, over which default bounds, and how its report shows the best."""
+
+    cost: Callable[[Sequence[float]], float]
+    bounds: list[tuple[float, float]]
+    objective: str
+    draw: Callable[..., None]  # draw(x, ax)
+    title: str
+    notes: list[str]
+    true: dict[str, float] | None
+
+
+def _curve_fit(data: str | None, plant: str | None) -> _FrictionFit:
+    true = None
+    if data is not None:
+        v, f = read_columns(data, "--data", ("v", "F"))
+    else:
+        v, f, true = friction.curve_from_plant(plant)
+
+    def draw(x, ax) -> None:
         ax.plot(v, f, ".", ms=3, label="data")
         vv = np.linspace(float(v.min()), float(v.max()), 801)
         ax.plot(vv, friction.stribeck(vv, *x), label="fit")
@@ -161,13 +193,28 @@ def run_identify_friction(out: str | Path, *, data: str | None = None, plant: st
         ax.set_ylabel("F")
         ax.legend()
 
-    notes = [(f"Curve: {'`' + Path(data).name + '`' if data else 'simulated from `' + Path(plant).name + '` (lb, in/s)'}, {len(v)} points; "
-              "model F(v) = (Fc + (Fs - Fc) exp(-(v/vs)^2)) sgn(v) + sigma v; objective: mean squared residual.")]
-    if true is not None:
-        notes.append("The plant's own values: " + ", ".join(f"{n} = {true[n]:.6g}" for n in friction.NAMES) + ".")
-    meta = {"title": "softplc identify friction", "command": command, "method": method, "objective": "mse",
-            "popsize": popsize, "generations": generations, "seed": seed, "data": Path(data).name if data else None,
-            "plant": Path(plant).name if plant else None, "bounds": dict(zip(friction.NAMES, bounds)), "tags": dict(zip(friction.NAMES, tags))}
-    write_outputs(out, history, ["softplc identify friction: the Stribeck parameters as the friction feedforward's tags"],
-                  meta, dict(zip(tags, x)), draw, "The fitted curve", notes, report)
-    return history
+    source = "`" + Path(data).name + "`" if data else "simulated from `" + Path(plant).name + "` (lb, in/s)"
+    notes = [(f"Curve: {source}, {len(v)} points; model F(v) = (Fc + (Fs - Fc) exp(-(v/vs)^2)) sgn(v) + sigma v; "
+              "objective: mean squared residual.")]
+    return _FrictionFit(functools.partial(friction.friction_cost, v, f), friction.default_bounds(v, f), "mse", draw,
+                        "The fitted curve", notes, true)
+
+
+def _trace_fit(plant: str, trace_path: str) -> _FrictionFit:
+    params = friction.stribeck_plant(plant)
+    trace = friction.read_trace(trace_path, params)
+
+    def draw(x, ax) -> None:
+        ax.plot(trace.t, trace.x, ".", ms=2, label="recorded")
+        ax.plot(trace.t, friction.simulate_trace(friction.with_friction(params, x), trace), label="model, fitted friction")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("x (in)")
+        ax.legend()
+
+    values = ", ".join(f"{n} = {v:.6g}" for n, v in friction.plant_values(params).items())
+    notes = [(f"Trace: `{Path(trace_path).name}`, {len(trace.t)} rows over {trace.t[-1] - trace.t[0]:g} s, driving "
+              f"`{Path(plant).name}` open loop from rest at x = {trace.x[0]:g} in (its other parameters as the file "
+              "gives them); objective: mean squared position residual (in^2); Fs, Fc in lb, vs in in/s, sigma in lb*s/in."),
+             f"The plant file's values (the default bounds are 0.25-4x them): {values}."]
+    return _FrictionFit(functools.partial(friction.trace_cost, params, trace), friction.trace_bounds(params, plant),
+                        "mse_position", draw, "The recorded run and the fitted model", notes, None)
