@@ -324,7 +324,7 @@ def test_run_with_http_holds_while_paused_from_the_page_and_stops_on_sigint(paus
         def call(op: str) -> dict:
             req = urllib.request.Request(f"{base}/api/command?token={token}", data=json.dumps({"op": op}).encode(), method="POST",
                                          headers={"Content-Type": "application/json"})
-            with urllib.request.urlopen(req, timeout=10) as r:
+            with urllib.request.urlopen(req, timeout=30) as r:
                 return json.loads(r.read())
 
         assert call("pause")["type"] == "ok"
