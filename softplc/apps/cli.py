@@ -13,7 +13,7 @@
     softplc experiment seed001 --out DIR [--groups no_load,load,vertical,sweep] [--jobs N]
     softplc experiment chapter7 --out DIR [--controllers pi,vsc,fuzzy] [--trajectories ramp,cam,quadsine] [--params 'ramp=1,10;cam=0.5'] [--plant FILE.yaml] [--jobs N]
     softplc experiment seed002 --out DIR [--gains simulation,experimental] [--loads 0.5,2.5,5] [--supplies 3,4,6] [--duration S] [--plant FILE.yaml] [--jobs N]
-    softplc experiment seed003|seed004 --out DIR [--cases A,B] [--controllers A,B] [--gain-sets FILE.yaml] [--jobs N] [--executor local|dask://HOST:PORT]
+    softplc experiment seed003|seed004 --out DIR [--cases A,B] [--controllers A,B] [--gain-sets FILE.yaml] [--plant FILE.yaml] [--jobs N] [--executor local|dask://HOST:PORT]
 
 A project with `axes:` runs closed loop on the simulated plant; its `--trace` is the 1 ms motion
 trace (softplc.motion.trace), with any `--tags` sampled at the same instants.
@@ -418,9 +418,9 @@ def cmd_experiment_seed003_004(args) -> int:
     from softplc.apps.experiments.seed003_004 import run_suite
 
     wall0 = time.perf_counter()
-    command = _command(f"softplc experiment {args.seed}", args, ("out", "cases", "controllers", "gain_sets", "jobs", "executor"))
+    command = _command(f"softplc experiment {args.seed}", args, ("out", "cases", "controllers", "gain_sets", "plant", "jobs", "executor"))
     rows = run_suite(args.seed, args.out, cases=args.cases, controllers=args.controllers, gain_sets=args.gain_sets,
-                     jobs=args.jobs, command=command, executor=args.executor)
+                     plant=args.plant, jobs=args.jobs, command=command, executor=args.executor)
     return _say_experiment(rows, args.out, wall0)
 
 
@@ -591,6 +591,8 @@ def parser() -> argparse.ArgumentParser:
         sp.add_argument("--cases", metavar="A,B", help="cases to run (default all; the protocol: softplc/apps/experiments/seed003_004_protocol.py)")
         sp.add_argument("--controllers", metavar="A,B", help="controllers to run (default all: pd, pd_ff, pd_ffref; seed003 also pd_noflow)")
         sp.add_argument("--gain-sets", dest="gain_sets", metavar="FILE.yaml", help="more gain sets: NAME: {TAG: value, ...} (e.g. a tuner's gains)")
+        sp.add_argument("--plant", metavar="FILE.yaml", help="the rig's plant file (default: the protocol project's; a case's 2 kg "
+                                                             "load still replaces its mass)")
         sp.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: the number of CPUs)")
         sp.add_argument("--executor", metavar="local|dask://HOST:PORT", help=EXECUTOR_HELP)
         sp.set_defaults(func=cmd_experiment_seed003_004, seed=seed)

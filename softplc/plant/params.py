@@ -42,6 +42,7 @@ from softplc.core.errors import (
 )
 from softplc.core.resources import shipped
 from softplc.core.yaml_source import YMap, check_keys, finite_number, load_yaml
+from softplc.plant.valve_curves import FLOW_CURVES
 
 MM_PER_IN = 25.4
 
@@ -121,6 +122,7 @@ class PlantParams:
     pair_dead_zone_high_v: float = 0.0  # pair: u_m
     pair_supply_gain_m2_v: float = 0.0  # pair: K_V1 (building pressure)
     pair_exhaust_gain_m2_v: float = 0.0  # pair: K_V2 (exhausting pressure)
+    pair_flow_curve: str = "linear"  # pair: "linear" (eq 1's K_V*|u - centre|) or a spool curve (plant.valve_curves)
     sol_regulator_blind_psia: float = 0.0  # solenoids: regulator behind the blind-end fill valve
     sol_regulator_rod_psia: float = 0.0  # solenoids: regulator behind the rod-end fill valve
     sol_fill_area_mm2: float = 0.0  # solenoids: effective flow area of one fill valve
@@ -488,6 +490,7 @@ def _read_sections(doc: YMap, errors: ErrorCollector) -> tuple[dict[str, float],
     switches: dict[str, bool] = {}
     models = {section: default for section, (_, default, _) in _MODEL_SECTIONS.items()}
     models["valve_null"] = "sim8"
+    models["valve_curve"] = "linear"
     valve_model = _valve_model(doc)
     schema = dict(_SCHEMA)
     if valve_model != "mpye5":  # the tubing losses and ISA constant are the MPYE-5's
@@ -527,6 +530,11 @@ def _read_sections(doc: YMap, errors: ErrorCollector) -> tuple[dict[str, float],
                 extra = (key, "null_model")
                 if null != "sim8":
                     what = f"section '{section}' (model {model}, null_model {null})"
+            if section == "valve" and model == "proportional_3_2_pair":
+                curve = _section_model(body, section, FLOW_CURVES, "linear", errors, "flow_curve")
+                if curve is None:
+                    continue
+                models["valve_curve"], extra = curve, (key, "flow_curve")
             if section == "reset" and model == "pressure_balance":
                 optional = _RESET_OPTIONAL
         allowed = (*fields, *_SWITCHES.get(section, ()))
@@ -545,6 +553,8 @@ def _read_sections(doc: YMap, errors: ErrorCollector) -> tuple[dict[str, float],
                     switches[name] = body[name]
                 else:
                     errors.add(f"{section}.{name} must be true or false", body.value_loc(name))
+    if models["valve_curve"] != "linear":
+        _check_flow_curve(doc, numbers, models["valve_curve"], errors)
     # the 3/2 pair passes no air at u = 0: any balance is a rest state, so it needs P1 given
     pair_given = valve_model == "proportional_3_2_pair" and "reset.blind_pressure" in numbers
     if models["reset"] == "pressure_balance" and valve_model != "mpye5" and not pair_given:
@@ -552,6 +562,19 @@ def _read_sections(doc: YMap, errors: ErrorCollector) -> tuple[dict[str, float],
         errors.add(f"reset.state pressure_balance is for valve model mpye5, not {valve_model}{pair} "
                    "(its rest state is fixed: docs/plant.md)", doc["reset"].value_loc("state"))
     return numbers, switches, models
+
+
+def _check_flow_curve(doc: YMap, n: dict[str, float], name: str, errors: ErrorCollector) -> None:
+    """A spool curve is measured over its own signal range and centre, and brings its own null
+    region: the pair's signals must be the curve's and its dead zone none (at the centre)."""
+    curve = FLOW_CURVES[name]
+    body = doc["valve"]
+    wanted = {"signal_min": curve.signal_min_v, "signal_centre": curve.signal_centre_v, "signal_max": curve.signal_max_v,
+              "dead_zone_low": curve.signal_centre_v, "dead_zone_high": curve.signal_centre_v}
+    for key, value in wanted.items():
+        if f"valve.{key}" in n and n[f"valve.{key}"] != value:
+            errors.add(f"valve.{key} = {n[f'valve.{key}']:g} V must be {value:g} V with valve.flow_curve {name} "
+                       "(the curve's signal range and centre; its null region replaces a dead zone)", body.value_loc(key))
 
 
 def _cross_checks(doc: YMap, n: dict[str, float], errors: ErrorCollector) -> None:
@@ -689,6 +712,7 @@ def _build(n: dict[str, float], s: dict[str, bool], models: dict[str, str]) -> P
         pot_sample_period_s=n.get("sensor.sample_period", 0.0),
         pot_seed=int(n.get("sensor.seed", 0)),
         valve_null_model=models["valve_null"],
+        pair_flow_curve=models["valve_curve"],
         opening_width_v=valve("opening_width"),
         land_leakage_cv=valve("land_leakage"),
         null_offset_v=valve("null_offset"),

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from softplc.plant.params import PlantParams
+from softplc.plant.valve_curves import FLOW_CURVES
 
 # ---- state vector ----
 X, DX, P1, P2, SPOOL = range(5)  # in, in/s, psia, psia, V (spool in volts of steady command)
@@ -83,8 +84,10 @@ SENSOR_MODELS = {"encoder": SENSOR_ENCODER, "potentiometer": SENSOR_POTENTIOMETE
     # the MPYE-5 near null (appended; docs/plant.md "Valve near null"); unused slots are 0
     NULL_MODEL,                # NULL_SIM8 / NULL_OVERLAP_LEAKAGE
     OPENING_WIDTH, LAND_LEAKAGE, NULL_OFFSET,  # overlap_leakage: edge width (V), closed-path Cv, null (V)
+    # the 3/2 pair as one spool with a flow curve (appended; docs/plant.md "Valve flow curves")
+    PAIR_FLOW_CURVE,           # 0: the linear law; else the curve's index in plant.valve_curves.FLOW_CURVES
     PARAM_SIZE,
-) = range(85)
+) = range(86)
 
 IN2_PER_M2 = 1.0 / 0.0254 ** 2
 MM2_PER_IN2 = 25.4 ** 2
@@ -140,6 +143,7 @@ def pack_params(p: PlantParams, stop_in: float) -> np.ndarray:
         v[PAIR_DEAD_LO], v[PAIR_DEAD_HI] = p.pair_dead_zone_low_v, p.pair_dead_zone_high_v
         v[PAIR_GAIN_SUPPLY] = p.pair_supply_gain_m2_v * IN2_PER_M2
         v[PAIR_GAIN_EXHAUST] = p.pair_exhaust_gain_m2_v * IN2_PER_M2
+        v[PAIR_FLOW_CURVE] = list(FLOW_CURVES).index(p.pair_flow_curve)
     if p.valve_model != "mpye5":
         k = p.specific_heat_ratio
         v[ORIFICE_CRITICAL] = (2.0 / (k + 1.0)) ** (k / (k - 1.0))

@@ -101,17 +101,17 @@ def _controller(project: str, params: PlantParams | None):
     return build(spec, modules=[build_module(axes, params)])
 
 
-def plant_variant(project: str, case: CaseSpec) -> PlantParams:
-    """The project's plant file, with the case's equivalent moving mass if it has one."""
-    params = load_plant_params(setup_of(load_project(project)).plant_path)
+def plant_variant(project: str, case: CaseSpec, plant: str | None = None) -> PlantParams:
+    """The project's plant file (or `plant`), with the case's equivalent moving mass if it has one."""
+    params = load_plant_params(plant if plant is not None else setup_of(load_project(project)).plant_path)
     if case.mass_kg is None:
         return params
     return dataclasses.replace(params, mass_lb_s2_in=case.mass_kg / KG_PER_LB_S2_IN)
 
 
-def check_inputs(protocol: Protocol, project: str) -> None:
+def check_inputs(protocol: Protocol, project: str, plant: str | None = None) -> None:
     """Build the controller once before any run: its plant, its tasks and the convention's tags."""
-    ctl = _controller(project, None)
+    ctl = _controller(project, None if plant is None else load_plant_params(plant))
     missing = []
     for tag in INTERFACE_TAGS:
         try:
@@ -171,6 +171,7 @@ class Job:
     tags: tuple[tuple[str, float], ...]
     project: str
     traces_dir: str
+    plant: str | None = None  # --plant (None: the project's)
 
 
 def run_name(job: Job) -> str:
@@ -182,7 +183,7 @@ def run_one(job: Job) -> tuple[dict, np.ndarray, float]:
     wall0 = time.perf_counter()
     protocol = PROTOCOLS[job.seed]
     case = next(c for c in protocol.cases if c.name == job.case)
-    ctl = _controller(job.project, plant_variant(job.project, case))
+    ctl = _controller(job.project, plant_variant(job.project, case, job.plant))
     for tag, value in (*job.tags, ("RefMode", case.ref_mode), ("RefAmp", case.amplitude), ("RefFreq", case.freq_hz)):
         ctl.write(tag, value)
     task = ctl.task(TASK)
@@ -230,7 +231,8 @@ def check_tuned(protocol: Protocol, tuned: dict[str, dict[str, float]], path: st
 
 
 def jobs_for(protocol: Protocol, case_names: list[str], ctrl_names: list[str], gain_sets: dict[str, dict[str, float]],
-             project: str, traces_dir: str, tuned: dict[str, dict[str, float]] | None = None) -> list[Job]:
+             project: str, traces_dir: str, tuned: dict[str, dict[str, float]] | None = None,
+             plant: str | None = None) -> list[Job]:
     """Case x controller x gain set, then the case's tuned sets (on TUNED_CONTROLLER, over the `hand`
     set), in protocol order; a gain set's values override the controller's."""
     work = []
@@ -242,7 +244,7 @@ def jobs_for(protocol: Protocol, case_names: list[str], ctrl_names: list[str], g
                      for m in TUNED_METHODS if f"{m}_{case.name}" in tuned]
         for ctrl, gname, gvalues in runs:
             tags = {**protocol.controllers[ctrl], **gvalues}
-            work.append(Job(protocol.seed, case.name, ctrl, gname, tuple(sorted(tags.items())), project, traces_dir))
+            work.append(Job(protocol.seed, case.name, ctrl, gname, tuple(sorted(tags.items())), project, traces_dir, plant))
     return work
 
 
@@ -250,16 +252,20 @@ def run_suite(seed: str, out_dir: str | Path, cases: str | None = None, controll
               gain_sets: str | Path | None = None,
               project: str | Path | None = None, jobs: int | None = None, progress: IO[str] | str | None = "stderr",
               report: bool = True, command: str = "", executor: str | None = None,
-              tuned: str | Path | None = None) -> list[dict]:
+              tuned: str | Path | None = None, plant: str | Path | None = None) -> list[dict]:
     """Run the protocol's cases; write results.json, traces/ and (report=True) report.md in out_dir.
-    `tuned`: the DE-PD / GA-PD sets (None: the protocol's shipped file, if it is there).
+    `tuned`: the DE-PD / GA-PD sets (None: the protocol's shipped file, if it is there); `plant`:
+    the rig's plant file (None: the project's).
     Raises SoftPLCError (SourceErrors for a bad --gain-sets file) before anything is written."""
     protocol = PROTOCOLS[seed]
     case_names = common.choices(cases, [c.name for c in protocol.cases], "--cases", "case")
     ctrl_names = common.choices(controllers, protocol.controllers, "--controllers", "controller")
     project = str(project) if project is not None else str(shipped(protocol.project))
     jobs = common.worker_count(jobs)
-    check_inputs(protocol, project)
+    if plant is not None and not Path(plant).is_file():
+        raise SoftPLCError(f"softplc: --plant: file '{plant}' not found")
+    plant = None if plant is None else str(Path(plant).resolve())
+    check_inputs(protocol, project, plant)
     sets = dict(protocol.gain_sets)
     if gain_sets is not None:
         if not Path(gain_sets).is_file():
@@ -273,7 +279,7 @@ def run_suite(seed: str, out_dir: str | Path, cases: str | None = None, controll
                            f"are the tuned sets' ({tuned_path.name}): rename them")
     out = Path(out_dir)
     common.make_out_dir(out, "traces")
-    work = jobs_for(protocol, case_names, ctrl_names, sets, project, str(out / "traces"), tuned_sets)
+    work = jobs_for(protocol, case_names, ctrl_names, sets, project, str(out / "traces"), tuned_sets, plant)
     if not work:
         raise SoftPLCError(f"softplc: --cases/--controllers: no case runs controller(s) {', '.join(ctrl_names)}")
     bar = common.Progress(len(work), common.progress_stream(progress), name=seed)
@@ -288,7 +294,7 @@ def run_suite(seed: str, out_dir: str | Path, cases: str | None = None, controll
         records[key], host_s[key] = rec, seconds
         bar.step(f"{key} ({seconds:.2f} s)")
 
-    meta = {"command": command, "jobs": min(jobs, len(work)), "project": project, "host_s": host_s,
+    meta = {"command": command, "jobs": min(jobs, len(work)), "project": project, "plant": plant, "host_s": host_s,
             "gain_sets": sets, "tuned": tuned_sets, "tuned_file": tuned_path.name if tuned_sets else None}
 
     def finish(mapper) -> None:
@@ -300,5 +306,6 @@ def run_suite(seed: str, out_dir: str | Path, cases: str | None = None, controll
 
             write_report(protocol, results, records, out, meta, mapper)
 
-    common.run_jobs(work, run_one, jobs, collect, finish, plant=setup_of(load_project(project)).plant_path, executor=executor)
+    common.run_jobs(work, run_one, jobs, collect, finish, plant=plant or setup_of(load_project(project)).plant_path,
+                    executor=executor)
     return results

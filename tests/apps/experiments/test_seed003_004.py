@@ -159,3 +159,18 @@ def test_unknown_case_exits_2_with_one_line(tmp_path, capsys):
     assert main(["experiment", "seed003", "--out", str(tmp_path / "o"), "--cases", "spiral"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown case 'spiral'" in err[0]
+
+
+def test_plant_option_runs_the_cases_on_another_plant_file(tmp_path, capsys):
+    """--plant: the finger's cases on its catalogue-curve variant. The valve's null region passes
+    less air near the target, so the PD's sine lags further behind than on the linear valve."""
+    catalogue = ROOT / "plant" / "seed003_finger_catalogue.yaml"
+    runs = {}
+    for name, plant in (("linear", None), ("catalogue", catalogue)):
+        rows = s34.run_suite("seed003", tmp_path / name, cases="sine", controllers="pd", plant=plant, jobs=1, progress=None,
+                             report=False, tuned=tmp_path / "none.yaml")
+        runs[name] = rows[0]
+    assert runs["catalogue"]["max_error"] > 1.5 * runs["linear"]["max_error"]
+    assert main(["experiment", "seed003", "--out", str(tmp_path / "o"), "--plant", str(tmp_path / "missing.yaml")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--plant: file" in err[0] and "not found" in err[0]
