@@ -1,24 +1,25 @@
-"""Can any PD reach seed 004's plain-PD sine error on the printed rotary rig? (docs/validation.md
-"Seeds 003/004", "Is the table's PD claim reachable?")
+"""What the seed 003/004 models allow at most (docs/validation.md "Seeds 003/004": "Is the table's
+PD claim reachable?", "What a friction compensator could remove").
 
-    python docs/seed004_feasibility.py [--work out/seed004_feasibility] [--jobs 2]
+    python docs/seed003_004_feasibility.py [--work out/seed003_004_feasibility] [--jobs 2]
 
-Two answers, side by side:
-
-1. The paper's own linearised model (eqs 14-15) with its Table 3 constants: the natural frequency
+1. Seed 004's own linearised model (eqs 14-15) with its Table 3 constants: the natural frequency
    and damping of the valve-actuator transfer function, and the loop gain the claim needs. A PD on
    the type-1 plant K*wn^2/(s*(s^2 + 2*zeta*wn*s + wn^2)) has the velocity constant Kv = K*kp, and
    a sine of amplitude A at f Hz tracks with a velocity lag 2*pi*f*A/Kv; the claimed 0.85 deg on
    20 deg / 0.5 Hz needs Kv >= 74 1/s. Routh on s^3 + 2*zeta*wn*s^2 + wn^2*(1 + K*kd)*s + wn^2*K*kp
    bounds it by 2*zeta*wn*(1 + K*kd): derivative gain lifts the bound only by moving the
    resonance up to wn*sqrt(1 + K*kd), where the valve's lag and the sampling take the margin.
-2. softplc's nonlinear rig (plant/seed004_rotary.yaml, the experiment's ladder PD): the best max
+2. softplc's nonlinear table (plant/seed004_rotary.yaml, the experiment's ladder PD): the best max
    error over a Kp x Kd grid of the `pd` controller on the sine case, for the printed rig and for
    variants that are NOT the paper's (the inertia J / 10, J / 100, the viscous friction x 10): how far
    the rig would have to differ from its printed constants before the claim comes within reach.
+3. Both rigs with their stiction and Coulomb friction taken out (1e-6 lb; the viscous term kept):
+   the hand PD's errors there are the floor any friction compensator could bring the PD down to.
 
-The grid runs through `softplc experiment seed004` (run_suite) on project copies whose only change
-is the plant file; results go to WORK/<variant>/results.json. Nothing here feeds a test.
+Every run is `softplc experiment seed003|seed004` (run_suite) with `--plant` a variant of the rig's
+plant file (`base:` it, one section changed); results go to WORK/<rig>_<variant>/results.json and
+WORK/summary.json. Nothing here feeds a test.
 """
 
 from __future__ import annotations
@@ -45,21 +46,22 @@ C2_SEED003 = 9.74367e-11  # kg/(s*Pa): seed 003 Table 3's k2 for the same MPYE-5
 AMP_DEG, FREQ_HZ, CLAIM_PD_DEG = 20.0, 0.5, 0.85
 KP_GRID = (0.0025, 0.005, 0.01, 0.02, 0.04, 0.08)      # V/deg
 KD_GRID = (0.0, 0.0005, 0.001, 0.002, 0.004, 0.008)    # V*s/deg
-MASS_LINE = "mass: {value: 0.21953, unit: lb*s^2/in"
-VISCOUS_LINE = "viscous: {value: 0.70969, unit: lb*s/in"
 
 
 def rack_mass_lb_s2_in(j: float) -> float:
     return (2 * M_P + 4 * j / D_F**2) / KG_PER_LB_S2_IN
 
 
-#: variant -> (plant-file line, replacement value); the rack mass is 2*m_p + 4*J/d_f^2
-VARIANTS = {
-    "printed": None,
-    "J/10": (MASS_LINE, rack_mass_lb_s2_in(J / 10)),
-    "J/100": (MASS_LINE, rack_mass_lb_s2_in(J / 100)),
-    "viscous x10": (VISCOUS_LINE, 7.0969),
+#: variant -> the plant-file sections it lays over the rig's (`base:`); the rack mass is 2*m_p + 4*J/d_f^2
+TABLE_VARIANTS = {
+    "printed": {},
+    "J/10": {"payload": {"mass": rack_mass_lb_s2_in(J / 10)}},
+    "J/100": {"payload": {"mass": rack_mass_lb_s2_in(J / 100)}},
+    "viscous x10": {"friction": {"viscous": 7.0969}},
 }
+UNITS = {"mass": "lb*s^2/in", "viscous": "lb*s/in", "stiction": "lb", "coulomb": "lb"}
+NO_FRICTION = {"friction": {"stiction": 1e-6, "coulomb": 1e-6}}
+RIGS = {"seed003": "plant/seed003_finger.yaml", "seed004": "plant/seed004_rotary.yaml"}
 
 
 def linear_model() -> dict[str, float]:
@@ -72,33 +74,27 @@ def linear_model() -> dict[str, float]:
             "kv_bound_kd0_1_s": 2 * zeta * wn, "one_plus_K_kd_needed": kv_needed / (2 * zeta * wn)}
 
 
-def variant_project(work: Path, name: str, change) -> Path:
-    """A copy of the seed 004 project whose plant file has `change` applied (absolute paths inside)."""
-    src = ROOT / "examples" / "seed004_rotary.yaml"
-    doc = yaml.safe_load(src.read_text())
-    plant = (src.parent / doc["plant"]).resolve()
-    folder = work / name.replace("/", "_").replace(" ", "_")
-    folder.mkdir(parents=True, exist_ok=True)
-    if change is not None:
-        line, value = change
-        text = plant.read_text()
-        if line not in text:
-            raise SystemExit(f"{plant}: no line '{line}...': update {Path(__file__).name}")
-        plant = folder / "plant.yaml"
-        head, rest = line.split("{value: ")
-        plant.write_text(text.replace(line, f"{head}{{value: {value!r}," + rest.split(",", 1)[1]))
-    doc["plant"] = str(plant)
-    for program in doc["programs"].values():
-        for routine in program["routines"].values():
-            routine["file"] = str((src.parent / routine["file"]).resolve())
-    project = folder / "project.yaml"
-    project.write_text(yaml.safe_dump(doc, sort_keys=False))
-    return project
+def variant_plant(work: Path, seed: str, name: str, sections: dict) -> Path:
+    """A plant file that is the rig's with `sections` laid over it (`base:`), in WORK."""
+    lines = [f"base: {(ROOT / RIGS[seed]).resolve()}"]
+    for section, values in sections.items():
+        lines.append(f"{section}:")
+        lines += [f"  {key}: {{value: {value:.9e}, unit: {UNITS[key]}, source: \"{name}: not the paper's\"}}"
+                  for key, value in values.items()]  # (YAML reads 1e-06 without a point as text)
+    path = work / f"{seed}_{name.replace('/', '_').replace(' ', '_')}.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def rows_on(work: Path, seed: str, name: str, sections: dict, jobs: int, **kw) -> list[dict]:
+    plant = variant_plant(work, seed, name, sections)
+    return run_suite(seed, work / plant.stem, plant=plant, jobs=jobs, progress=None, report=False,
+                     tuned=work / "none.yaml", **kw)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--work", default="out/seed004_feasibility")
+    ap.add_argument("--work", default="out/seed003_004_feasibility")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
     work = (ROOT / args.work).resolve()
@@ -110,18 +106,25 @@ def main() -> None:
           f"the PD bound without kd is {lin['kv_bound_kd0_1_s']:.2f} 1/s: 1 + K*kd >= {lin['one_plus_K_kd_needed']:.0f}")
     grid = work / "grid.yaml"
     grid.write_text(yaml.safe_dump({f"kp{kp}_kd{kd}": {"Kp": kp, "Kd": kd} for kp in KP_GRID for kd in KD_GRID}))
-    summary = {"linear": lin, "grid": {"Kp": KP_GRID, "Kd": KD_GRID}, "variants": {}}
+    summary = {"linear": lin, "grid": {"Kp": KP_GRID, "Kd": KD_GRID}, "variants": {}, "no_friction": {}}
     print(f"{'variant':<12} best max error (deg) at Kp, Kd      paper PD {CLAIM_PD_DEG}")
-    for name, change in VARIANTS.items():
-        project = variant_project(work, name, change)
-        rows = run_suite("seed004", project.parent, cases="sine", controllers="pd", gain_sets=grid, project=project,
-                         jobs=args.jobs, progress=None, report=False, tuned=work / "none.yaml")
-        rows = [r for r in rows if r["gain_set"] != "hand"]
+    for name, sections in TABLE_VARIANTS.items():
+        rows = [r for r in rows_on(work, "seed004", name, sections, args.jobs, cases="sine", controllers="pd", gain_sets=grid)
+                if r["gain_set"] != "hand"]
         best = min(rows, key=lambda r: r["max_error"])
         summary["variants"][name] = {"best_max_error_deg": best["max_error"], "Kp": best["tags"]["Kp"],
                                      "Kd": best["tags"]["Kd"],
                                      "table": {r["gain_set"]: r["max_error"] for r in rows}}
         print(f"{name:<12} {best['max_error']:8.3f}  at Kp {best['tags']['Kp']:g} V/deg, Kd {best['tags']['Kd']:g} V*s/deg")
+    print("the hand PD with and without the rigs' stiction and Coulomb friction (max error):")
+    for seed in RIGS:
+        with_f = {r["case"]: r["max_error"] for r in rows_on(work, seed, "printed", {}, args.jobs, controllers="pd")
+                  if r["controller"] == "pd" and r["gain_set"] == "hand"}
+        without = {r["case"]: r["max_error"] for r in rows_on(work, seed, "no friction", NO_FRICTION, args.jobs, controllers="pd")
+                   if r["controller"] == "pd" and r["gain_set"] == "hand"}
+        summary["no_friction"][seed] = {case: {"with": with_f[case], "without": without[case]} for case in with_f}
+        for case, value in with_f.items():
+            print(f"  {seed} {case:<16} {value:9.4f} -> {without[case]:9.4f}")
     (work / "summary.json").write_text(json.dumps(summary, indent=1))
     print(f"wrote {work / 'summary.json'}")
 
