@@ -1,7 +1,7 @@
 """What the seed 003/004 models allow at most (docs/validation.md "Seeds 003/004": "Is the table's
 PD claim reachable?", "What a friction compensator could remove").
 
-    python docs/seed003_004_feasibility.py [--work out/seed003_004_feasibility] [--jobs 2]
+    python docs/seed003_004_feasibility.py [--work out/seed003_004_feasibility] [--jobs 2] [--only-finger-compensators]
 
 1. Seed 004's own linearised model (eqs 14-15) with its Table 3 constants: the natural frequency
    and damping of the valve-actuator transfer function, and the loop gain the claim needs. A PD on
@@ -16,6 +16,12 @@ PD claim reachable?", "What a friction compensator could remove").
    the rig would have to differ from its printed constants before the claim comes within reach.
 3. Both rigs with their stiction and Coulomb friction taken out (1e-6 lb; the viscous term kept):
    the hand PD's errors there are the floor any friction compensator could bring the PD down to.
+4. The finger's positioning claim (PD+FF < PD), the one a compensator could reach by 3: the hand
+   PD against eq 35's compensator set every way its tags allow (Kf1 scaled down or off, Kf0 up,
+   the rest band Alpha and the breakaway band FfBand widened, fed the reference's velocity), each
+   over NOISE_SEEDS realisations of the sensor noise (plant `sensor.seed`). The steady error is a
+   stick-slip cycle, so one run's figure moves with any small change; the spread over the seeds
+   says whether a difference between two rows is the controller's or chance.
 
 Every run is `softplc experiment seed003|seed004` (run_suite) with `--plant` a variant of the rig's
 plant file (`base:` it, one section changed); results go to WORK/<rig>_<variant>/results.json and
@@ -59,9 +65,26 @@ TABLE_VARIANTS = {
     "J/100": {"payload": {"mass": rack_mass_lb_s2_in(J / 100)}},
     "viscous x10": {"friction": {"viscous": 7.0969}},
 }
-UNITS = {"mass": "lb*s^2/in", "viscous": "lb*s/in", "stiction": "lb", "coulomb": "lb"}
+UNITS = {"mass": "lb*s^2/in", "viscous": "lb*s/in", "stiction": "lb", "coulomb": "lb", "seed": "\"1\""}
 NO_FRICTION = {"friction": {"stiction": 1e-6, "coulomb": 1e-6}}
 RIGS = {"seed003": "plant/seed003_finger.yaml", "seed004": "plant/seed004_rotary.yaml"}
+NOISE_SEEDS = range(1, 12)   # the finger's shipped sensor.seed is 3
+#: part 4: eq 35's compensator (examples/seed003_finger.yaml: Kf0 5.717e-5 V/N, Kf1 4.794e-5 V*s/N,
+#: Alpha 0.05 mm/s, FfBand 0.005 mm) changed one way at a time; (controller, tags over `hand`)
+FINGER_COMPENSATORS = {
+    "PD": ("pd", {}),
+    "eq 35 as shipped": ("pd_ff", {}),
+    "Kf1 / 2": ("pd_ff", {"Kf1": 2.397e-5}),
+    "Kf1 / 4": ("pd_ff", {"Kf1": 1.1985e-5}),
+    "Kf1 = 0": ("pd_ff", {"Kf1": 0.0}),
+    "Kf1 = 0, Kf0 x 10": ("pd_ff", {"Kf1": 0.0, "Kf0": 5.717e-4}),
+    "Kf1 = 0, Kf0 x 100": ("pd_ff", {"Kf1": 0.0, "Kf0": 5.717e-3}),
+    "Alpha 0.5 mm/s": ("pd_ff", {"Alpha": 0.5}),
+    "Alpha 2 mm/s": ("pd_ff", {"Alpha": 2.0}),
+    "FfBand 0.02 mm": ("pd_ff", {"FfBand": 0.02}),
+    "no breakaway term at rest": ("pd_ff", {"FfBand": 1e9}),
+    "fed the reference's velocity": ("pd_ffref", {}),
+}
 
 
 def linear_model() -> dict[str, float]:
@@ -92,13 +115,50 @@ def rows_on(work: Path, seed: str, name: str, sections: dict, jobs: int, **kw) -
                      tuned=work / "none.yaml", **kw)
 
 
+def finger_compensators(work: Path, jobs: int) -> dict[str, dict[str, float]]:
+    """Part 4: the finger's max steady positioning error (mm) of each FINGER_COMPENSATORS row over
+    the noise seeds: median, min, max. A row without tags is the controller's `hand` set."""
+    hand = {"Kp": 3.0, "Kd": 0.01, "GainExt": 1.0, "GainRet": 1.0, "UExt": 0.0543, "URet": 0.05}
+    set_of = {name: f"c{i}" if tags else "hand" for i, (name, (_c, tags)) in enumerate(FINGER_COMPENSATORS.items())}
+    by_controller: dict[str, dict[str, dict]] = {}
+    for name, (controller, tags) in FINGER_COMPENSATORS.items():
+        by_controller.setdefault(controller, {})
+        if tags:
+            by_controller[controller][set_of[name]] = {**hand, **tags}
+    errors: dict[str, list[float]] = {name: [] for name in FINGER_COMPENSATORS}
+    for noise_seed in NOISE_SEEDS:
+        found = {}
+        for controller, sets in by_controller.items():
+            kw = {}
+            if sets:
+                kw["gain_sets"] = work / f"finger_{controller}.yaml"
+                kw["gain_sets"].write_text(yaml.safe_dump(sets))
+            rows = rows_on(work, "seed003", f"noise seed {noise_seed}", {"sensor": {"seed": noise_seed}}, jobs,
+                           cases="positioning", controllers=controller, **kw)
+            found.update({(r["controller"], r["gain_set"]): r["max_error"] for r in rows})
+        for name, (controller, _tags) in FINGER_COMPENSATORS.items():
+            errors[name].append(found[(controller, set_of[name])])
+    print(f"finger, 2 mm positioning, max steady error (mm) over {len(NOISE_SEEDS)} noise seeds: median [min, max]"
+          "     paper PD 0.07, PD+FF 0.04")
+    out = {}
+    for name, values in errors.items():
+        values.sort()
+        out[name] = {"median": values[len(values) // 2], "min": values[0], "max": values[-1]}
+        print(f"  {name:<30} {out[name]['median']:.4f} [{values[0]:.4f}, {values[-1]:.4f}]")
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--work", default="out/seed003_004_feasibility")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--only-finger-compensators", action="store_true", help="part 4 alone")
     args = ap.parse_args()
     work = (ROOT / args.work).resolve()
     work.mkdir(parents=True, exist_ok=True)
+    if args.only_finger_compensators:
+        finger_compensators(work, args.jobs)
+        return
     lin = linear_model()
     print("eq 15, Table 3 (p0 0.40 MPa, c2 = seed 003's k2): "
           f"wn {lin['wn_rad_s']:.1f} rad/s ({lin['fn_hz']:.2f} Hz), zeta {lin['zeta']:.4f}; "
@@ -125,6 +185,7 @@ def main() -> None:
         summary["no_friction"][seed] = {case: {"with": with_f[case], "without": without[case]} for case in with_f}
         for case, value in with_f.items():
             print(f"  {seed} {case:<16} {value:9.4f} -> {without[case]:9.4f}")
+    summary["finger_compensators"] = finger_compensators(work, args.jobs)
     (work / "summary.json").write_text(json.dumps(summary, indent=1))
     print(f"wrote {work / 'summary.json'}")
 

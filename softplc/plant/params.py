@@ -437,7 +437,8 @@ def _read_number(entry: Any, where: str, loc: SourceLocation, unit: str, check: 
     value, given_unit = entry["value"], entry["unit"]
     ok = True
     if not isinstance(given_unit, str) or _normalized_unit(given_unit) != _normalized_unit(unit):
-        errors.add(f"{where} has unit '{given_unit}', expected '{unit}'", entry.value_loc("unit"))
+        hint = "" if isinstance(given_unit, str) else f" (YAML reads an unquoted {given_unit} as a number: write unit: \"{unit}\")"
+        errors.add(f"{where} has unit '{given_unit}', expected '{unit}'{hint}", entry.value_loc("unit"))
         ok = False
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         hint = " (YAML reads 1e-3 as text: write 1.0e-3)" if isinstance(value, str) else ""

@@ -45,6 +45,7 @@ def _line_of(text: str, needle: str) -> int:
         ("time_step: {value: 5.0e-5", "time_step: {value: 5e-5", "write 1.0e-3"),
         ("flow_scaling: true", "flow_scaling: 0.75", "must be true or false"),
         ("substeps: {value: 1,", "substeps: {value: 2.5,", "whole number"),
+        ('substeps: {value: 1, unit: "1"', "substeps: {value: 1, unit: 1", 'write unit: "1"'),
     ],
 )
 def test_bad_entries_are_reported_at_their_line(tmp_path, old, new, message):
