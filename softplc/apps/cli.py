@@ -13,7 +13,7 @@
     softplc experiment seed001 --out DIR [--groups no_load,load,vertical,sweep] [--jobs N]
     softplc experiment chapter7 --out DIR [--controllers pi,vsc,fuzzy] [--trajectories ramp,cam,quadsine] [--params 'ramp=1,10;cam=0.5'] [--plant FILE.yaml] [--jobs N]
     softplc experiment seed002 --out DIR [--gains simulation,experimental] [--loads 0.5,2.5,5] [--supplies 3,4,6] [--duration S] [--plant FILE.yaml] [--jobs N]
-    softplc experiment seed003|seed004 --out DIR [--cases A,B] [--controllers A,B] [--gain-sets FILE.yaml] [--plant FILE.yaml] [--jobs N] [--executor local|dask://HOST:PORT]
+    softplc experiment seed003|seed004 --out DIR [--cases A,B] [--controllers A,B] [--gain-sets FILE.yaml] [--tuned FILE.yaml] [--spread N] [--plant FILE.yaml] [--jobs N] [--executor local|dask://HOST:PORT]
 
 A project with `axes:` runs closed loop on the simulated plant; its `--trace` is the 1 ms motion
 trace (softplc.motion.trace), with any `--tags` sampled at the same instants.
@@ -288,13 +288,16 @@ def cmd_profile(args) -> int:
 def _say_experiment(rows: list, out: str, wall0: float) -> int:
     """An experiment's last line: its runs, wall time and files; exit status 0."""
     out = Path(out)
-    print(f"{len(rows)} runs in {time.perf_counter() - wall0:.1f} s wall: wrote {out / 'results.json'}, {out / 'traces'}/ and {out / 'report.md'}")
+    spread = sum(len(r["spread"]["amplitudes"]) for r in rows if isinstance(r, dict) and "spread" in r)
+    runs = f"{len(rows)} runs" + (f" (and {spread} --spread runs)" if spread else "")
+    print(f"{runs} in {time.perf_counter() - wall0:.1f} s wall: wrote {out / 'results.json'}, {out / 'traces'}/ and {out / 'report.md'}")
     return 0
 
 
 def _command(name: str, args, keys: tuple[str, ...]) -> str:
     """The command line that reproduces a run: `name` and the options in `keys` the user gave."""
-    given = [(f"--{k.replace('_', '-')}", getattr(args, k)) for k in keys]
+    given = [(f"--{k.replace('_', '-')}", v) for k in keys
+             for v in (getattr(args, k) if isinstance(getattr(args, k), list) else [getattr(args, k)])]  # (a repeated option: once each)
     return " ".join([name] + [f"{k} {shlex.quote(f'{v:g}' if isinstance(v, float) else str(v))}" for k, v in given if v is not None])
 
 
@@ -302,10 +305,11 @@ def cmd_tune(args) -> int:
     from softplc.apps.tuning.tune import run_tune
 
     keys = ("params", "trajectory", "objective", "method", "seed", "out", "executor", "jobs", "seconds", "reference", "error",
-            "control", "popsize", "generations", "set", "plant")
+            "control", "popsize", "generations", "set", "vary", "plant")
     h = run_tune(args.project, args.params, args.trajectory, args.out, objective=args.objective, method=args.method, seed=args.seed,
                  executor=args.executor, jobs=args.jobs, seconds=args.seconds, reference=args.reference, error=args.error,
                  control=args.control, popsize=args.popsize, generations=args.generations, fixed=args.set, plant=args.plant,
+                 vary=args.vary,
                  command=_command(f"softplc tune {shlex.quote(args.project)}", args, keys).replace("--seconds", "--for"))
     best = h.best
     print(f"{h.evaluations} runs in {h.wall_s:.1f} s wall ({h.evaluations / max(h.wall_s, 1e-9):.1f} per s): best {args.objective} "
@@ -418,9 +422,13 @@ def cmd_experiment_seed003_004(args) -> int:
     from softplc.apps.experiments.seed003_004 import run_suite
 
     wall0 = time.perf_counter()
-    command = _command(f"softplc experiment {args.seed}", args, ("out", "cases", "controllers", "gain_sets", "plant", "jobs", "executor"))
+    if args.tuned is not None and not Path(args.tuned).is_file():
+        raise SoftPLCError(f"softplc: --tuned: file '{args.tuned}' not found")
+    command = _command(f"softplc experiment {args.seed}", args,
+                       ("out", "cases", "controllers", "gain_sets", "tuned", "spread", "plant", "jobs", "executor"))
     rows = run_suite(args.seed, args.out, cases=args.cases, controllers=args.controllers, gain_sets=args.gain_sets,
-                     plant=args.plant, jobs=args.jobs, command=command, executor=args.executor)
+                     plant=args.plant, jobs=args.jobs, command=command, executor=args.executor, tuned=args.tuned,
+                     spread=args.spread)
     return _say_experiment(rows, args.out, wall0)
 
 
@@ -591,6 +599,10 @@ def parser() -> argparse.ArgumentParser:
         sp.add_argument("--cases", metavar="A,B", help="cases to run (default all; the protocol: softplc/apps/experiments/seed003_004_protocol.py)")
         sp.add_argument("--controllers", metavar="A,B", help="controllers to run (default all: pd, pd_ff, pd_ffref; seed003 also pd_noflow)")
         sp.add_argument("--gain-sets", dest="gain_sets", metavar="FILE.yaml", help="more gain sets: NAME: {TAG: value, ...} (e.g. a tuner's gains)")
+        sp.add_argument("--tuned", metavar="FILE.yaml", help=f"the DE-PD / GA-PD gain sets, METHOD_CASE: {{TAG: value, ...}} "
+                                                             f"(default examples/{seed}_tuned_gains.yaml)")
+        sp.add_argument("--spread", type=int, metavar="N", help="also run every row at N amplitudes over +-5 %% of its case's and "
+                                                                "report the median, min and max (stick-slip results move with small changes)")
         sp.add_argument("--plant", metavar="FILE.yaml", help="the rig's plant file (default: the protocol project's; a case's 2 kg "
                                                              "load still replaces its mass)")
         sp.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: the number of CPUs)")
@@ -622,6 +634,9 @@ def _tune_parsers(sub) -> None:
     t.add_argument("--error", default="Err", metavar="TAG", help="REAL tag the program writes the tracking error to (default Err)")
     t.add_argument("--control", default="U", metavar="TAG", help="REAL tag the program writes the control effort to (default U)")
     t.add_argument("--set", metavar="TAG=VALUE,...", help="fixed tag values for every run")
+    t.add_argument("--vary", action="append", metavar="TAG=V1,V2,...",
+                   help="run every candidate once per value of TAG and minimise the mean objective (robust tuning); "
+                        "repeat for more tags (every combination)")
     t.add_argument("--plant", metavar="FILE.yaml", help=PLANT_HELP)
     _search_options(t)
     t.set_defaults(func=cmd_tune)

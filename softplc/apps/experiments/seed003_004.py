@@ -3,7 +3,7 @@ and PD + Stribeck friction feedforward on the finger and rotary rigs, positionin
 tracking (and seed 004's 2 kg load), beside the papers' reported errors.
 
     softplc experiment seed003 --out DIR [--cases positioning,sine] [--controllers pd,pd_ff] [--gain-sets FILE.yaml]
-        [--jobs N] [--executor local|dask://HOST:PORT]
+        [--tuned FILE.yaml] [--spread N] [--jobs N] [--executor local|dask://HOST:PORT]
     softplc experiment seed004 --out DIR [--cases sine,positioning,sine_2kg,positioning_2kg] [...]
 
 The controller is the protocol's example project (ladder/seed003_pd_ff.yaml in a 2 ms periodic
@@ -15,6 +15,12 @@ duration and records Ref, Err (= Ref - position) and U after every PD scan.
 Results (DIR/results.json, one row per run in protocol order; the same bytes for any --jobs):
 `tracking_metrics` says how each number is measured. Traces: DIR/traces/<case>_<controller>_<gain
 set>.csv (t, Ref, position, Err, U at the PD period). Report: DIR/report.md (`seed003_004_report`).
+
+--spread N: the positioning errors are stick-slip cycles, and one run's figure moves with any small
+change (another amplitude, another instruction's cost). Each row is then also run at N amplitudes
+evenly over +-SPREAD_FRACTION of its case's (no traces), and gets a `spread` entry: the amplitudes
+and, for max_error and objective_paper, the values in that order with their median, min and max.
+The report says how often each claim and trend holds over them.
 """
 
 from __future__ import annotations
@@ -53,6 +59,8 @@ from softplc.project.controller import build
 from softplc.project.spec import load_project
 
 TRACE_HEAD = "t_s,ref,position,err,u_v"
+SPREAD_FRACTION = 0.05     # --spread: amplitudes over +-5 % of the case's
+SPREAD_METRICS = ("max_error", "objective_paper")
 
 
 # ---- arguments ----------------------------------------------------------------------------------
@@ -172,10 +180,25 @@ class Job:
     project: str
     traces_dir: str
     plant: str | None = None  # --plant (None: the project's)
+    amplitude: float | None = None  # a --spread run's amplitude (None: the case's; a run with one writes no trace)
 
 
 def run_name(job: Job) -> str:
     return f"{job.case}_{job.controller}_{job.gain_set}"
+
+
+def spread_amplitudes(amplitude: float, n: int) -> list[float]:
+    """n amplitudes evenly over amplitude * (1 +- SPREAD_FRACTION)."""
+    return [amplitude * (1 - SPREAD_FRACTION + 2 * SPREAD_FRACTION * k / (n - 1)) for k in range(n)]
+
+
+def spread_summary(amplitudes: list[float], rows: list[dict]) -> dict:
+    """A row's `spread` entry from its spread runs' rows (in amplitude order)."""
+    out: dict = {"amplitudes": [round(a, 9) for a in amplitudes]}
+    for metric in SPREAD_METRICS:
+        values = [r[metric] for r in rows]
+        out[metric] = {"values": values, "median": float(np.median(values)), "min": min(values), "max": max(values)}
+    return out
 
 
 def run_one(job: Job) -> tuple[dict, np.ndarray, float]:
@@ -183,8 +206,9 @@ def run_one(job: Job) -> tuple[dict, np.ndarray, float]:
     wall0 = time.perf_counter()
     protocol = PROTOCOLS[job.seed]
     case = next(c for c in protocol.cases if c.name == job.case)
+    amplitude = case.amplitude if job.amplitude is None else job.amplitude
     ctl = _controller(job.project, plant_variant(job.project, case, job.plant))
-    for tag, value in (*job.tags, ("RefMode", case.ref_mode), ("RefAmp", case.amplitude), ("RefFreq", case.freq_hz)):
+    for tag, value in (*job.tags, ("RefMode", case.ref_mode), ("RefAmp", amplitude), ("RefFreq", case.freq_hz)):
         ctl.write(tag, value)
     task = ctl.task(TASK)
     rows: list[tuple[float, ...]] = []
@@ -197,7 +221,8 @@ def run_one(job: Job) -> tuple[dict, np.ndarray, float]:
     ctl.run_for(case.duration_s)
     rec = np.array(rows, dtype=float)
     name = f"{run_name(job)}.csv"
-    np.savetxt(Path(job.traces_dir) / name, rec, delimiter=",", header=TRACE_HEAD, comments="", fmt="%.9g")
+    if job.amplitude is None:
+        np.savetxt(Path(job.traces_dir) / name, rec, delimiter=",", header=TRACE_HEAD, comments="", fmt="%.9g")
     dt_s = float(ctl.read("DtS"))
     row = {
         "case": case.name,
@@ -215,8 +240,11 @@ def run_one(job: Job) -> tuple[dict, np.ndarray, float]:
         "overlaps": int(task.overlaps),
         "controller_mode": ctl.mode,
         "faults": len(ctl.faults.records),
-        "trace": f"traces/{name}",
+        "trace": f"traces/{name}" if job.amplitude is None else None,
     }
+    if job.amplitude is not None:
+        row["amplitude"] = amplitude
+        row["spread_run"] = True  # (collect files it under its row; it is not a row of results.json)
     return row, rec, time.perf_counter() - wall0
 
 
@@ -252,10 +280,10 @@ def run_suite(seed: str, out_dir: str | Path, cases: str | None = None, controll
               gain_sets: str | Path | None = None,
               project: str | Path | None = None, jobs: int | None = None, progress: IO[str] | str | None = "stderr",
               report: bool = True, command: str = "", executor: str | None = None,
-              tuned: str | Path | None = None, plant: str | Path | None = None) -> list[dict]:
+              tuned: str | Path | None = None, plant: str | Path | None = None, spread: int | None = None) -> list[dict]:
     """Run the protocol's cases; write results.json, traces/ and (report=True) report.md in out_dir.
-    `tuned`: the DE-PD / GA-PD sets (None: the protocol's shipped file, if it is there); `plant`:
-    the rig's plant file (None: the project's).
+    `tuned`: the DE-PD / GA-PD sets (None: the protocol's shipped file; a path that is not a file: none); `plant`:
+    the rig's plant file (None: the project's); `spread`: also run each row at that many amplitudes.
     Raises SoftPLCError (SourceErrors for a bad --gain-sets file) before anything is written."""
     protocol = PROTOCOLS[seed]
     case_names = common.choices(cases, [c.name for c in protocol.cases], "--cases", "case")
@@ -271,6 +299,8 @@ def run_suite(seed: str, out_dir: str | Path, cases: str | None = None, controll
         if not Path(gain_sets).is_file():
             raise SoftPLCError(f"softplc: --gain-sets: file '{gain_sets}' not found")
         sets.update(load_gain_sets(gain_sets, project))
+    if spread is not None and not 2 <= spread <= 101:
+        raise SoftPLCError(f"softplc: --spread: {spread} is not from 2 to 101 (amplitudes a row is run at)")
     tuned_path = Path(tuned) if tuned is not None else shipped(protocol.tuned)
     tuned_sets = load_gain_sets(tuned_path, project) if tuned_path.is_file() else {}
     check_tuned(protocol, tuned_sets, tuned_path)
@@ -282,24 +312,34 @@ def run_suite(seed: str, out_dir: str | Path, cases: str | None = None, controll
     work = jobs_for(protocol, case_names, ctrl_names, sets, project, str(out / "traces"), tuned_sets, plant)
     if not work:
         raise SoftPLCError(f"softplc: --cases/--controllers: no case runs controller(s) {', '.join(ctrl_names)}")
+    order = {run_name(j): i for i, j in enumerate(work)}
+    amplitudes = {c.name: spread_amplitudes(c.amplitude, spread) for c in protocol.cases} if spread else {}
+    work += [dataclasses.replace(j, amplitude=a) for j in work for a in amplitudes.get(j.case, ())]
     bar = common.Progress(len(work), common.progress_stream(progress), name=seed)
     results, records, host_s = [], {}, {}
-    order = {run_name(j): i for i, j in enumerate(work)}
+    spread_rows: dict[str, list[dict]] = {}
     wall0 = time.perf_counter()
 
     def collect(item: tuple[dict, np.ndarray, float]) -> None:
         row, rec, seconds = item
-        results.append(row)
         key = f"{row['case']}_{row['controller']}_{row['gain_set']}"
+        if row.pop("spread_run", False):
+            spread_rows.setdefault(key, []).append(row)
+            bar.step(f"{key} at {row['amplitude']:g} ({seconds:.2f} s)")
+            return
+        results.append(row)
         records[key], host_s[key] = rec, seconds
         bar.step(f"{key} ({seconds:.2f} s)")
 
-    meta = {"command": command, "jobs": min(jobs, len(work)), "project": project, "plant": plant, "host_s": host_s,
+    meta = {"command": command, "jobs": min(jobs, len(work)), "project": project, "plant": plant, "host_s": host_s, "spread": spread,
             "gain_sets": sets, "tuned": tuned_sets, "tuned_file": tuned_path.name if tuned_sets else None}
 
     def finish(mapper) -> None:
         meta["wall_s"] = time.perf_counter() - wall0
         results.sort(key=lambda r: order[f"{r['case']}_{r['controller']}_{r['gain_set']}"])
+        for r in results if spread else ():
+            runs = sorted(spread_rows[f"{r['case']}_{r['controller']}_{r['gain_set']}"], key=lambda s: s["amplitude"])
+            r["spread"] = spread_summary(amplitudes[r["case"]], runs)
         common.write_results(out / "results.json", results)
         if report:
             from softplc.apps.experiments.seed003_004_report import write_report

@@ -75,25 +75,39 @@ def run_table(results: list[dict], unit: str) -> list[str]:
                                 r["faults"]] for r in results))
 
 
+def _spread_cell(r: dict) -> str:
+    """A row's --spread max error: median [min, max] over its amplitudes."""
+    sp = r["spread"]["max_error"]
+    return f"{_f(sp['median'], 4)} [{_f(sp['min'], 4)}, {_f(sp['max'], 4)}]"
+
+
 def claims_table(protocol: Protocol, results: list[dict]) -> list[str]:
     """Each paper claim beside softplc's number (PD, PD+FF: gain set `hand`; DE-PD, GA-PD: the
-    case's tuned set on TUNED_CONTROLLER), the ratio and the verdict."""
+    case's tuned set on TUNED_CONTROLLER), the ratio and the verdict; with --spread, the max error's
+    median [min, max] over the amplitudes and at how many of them the claim holds."""
     by = {(r["case"], r["controller"], r["gain_set"]): r for r in results}
+    spread = any("spread" in r for r in results)
     ctrl_of = {s: c for c, s in protocol.strategy_of.items()}
     rows = []
     for (case, strategy), value in protocol.claims.items():
         tuned = strategy in TUNED_METHODS.values()
         r = by.get((case, TUNED_CONTROLLER, tuned_set_name(strategy, case)) if tuned else (case, ctrl_of[strategy], "hand"))
         if r is None:
-            why = (f"no tuned set {tuned_set_name(strategy, case)} in {protocol.tuned} (docs/make_seed003_004_tuning.py)"
-                   if tuned else "case not run")
-            rows.append([case, strategy, _f(value, 3), "not run", "–", why])
+            why = (f"no tuned set {tuned_set_name(strategy, case)} (docs/make_seed003_004_tuning.py)"
+                   if tuned and any(row["case"] == case for row in results) else "case not run")
+            rows.append([case, strategy, _f(value, 3), "not run", "–", why] + ["–", "–"] * spread)
             continue
         ratio = r["max_error"] / value
         verdict = "holds (within 2x)" if 0.5 <= ratio <= 2.0 else f"does not hold ({SEE})"
-        rows.append([case, strategy, _f(value, 3), _f(r["max_error"], 4), f"{ratio:.2f}", verdict])
-    return common.table(["case", "paper strategy", f"paper max error {protocol.unit}", f"softplc {protocol.unit}",
-                         "softplc / paper", "verdict"], rows)
+        extra = []
+        if spread:
+            values = r["spread"]["max_error"]["values"]
+            extra = [_spread_cell(r), f"{sum(0.5 <= v / value <= 2.0 for v in values)}/{len(values)}"]
+        rows.append([case, strategy, _f(value, 3), _f(r["max_error"], 4), f"{ratio:.2f}", verdict, *extra])
+    head = ["case", "paper strategy", f"paper max error {protocol.unit}", f"softplc {protocol.unit}", "softplc / paper", "verdict"]
+    if spread:
+        head += [f"softplc {protocol.unit} over the --spread amplitudes: median [min, max]", "within 2x at"]
+    return common.table(head, rows)
 
 
 #: the papers' trends: (better, baseline, what): friction compensation against PD (both papers),
@@ -103,8 +117,10 @@ TRENDS = (("pd_ff", "pd", "PD+FF < PD"), ("pd_ffref", "pd", "PD+FF (reference ve
 
 
 def trend_table(protocol: Protocol, results: list[dict]) -> list[str]:
-    """The papers' trends per case and gain set, where both runs exist."""
+    """The papers' trends per case and gain set, where both runs exist; with --spread, at how many
+    of the amplitudes the trend holds (the two rows compared at the same amplitude)."""
     by = {(r["case"], r["controller"], r["gain_set"]): r for r in results}
+    spread = any("spread" in r for r in results)
     rows = []
     for better, base, what in TRENDS:
         for (case, ctrl, gset), r in by.items():
@@ -113,9 +129,16 @@ def trend_table(protocol: Protocol, results: list[dict]) -> list[str]:
             ref = by[(case, base, gset)]["max_error"]
             change = 100.0 * (r["max_error"] - ref) / ref
             verdict = "holds" if r["max_error"] < ref else f"does not hold ({SEE})"
-            rows.append([what, case, gset, _f(ref, 4), _f(r["max_error"], 4), f"{change:+.0f} %", verdict])
-    return common.table(["trend", "case", "gain set", f"baseline max error {protocol.unit}", f"max error {protocol.unit}",
-                         "change", "verdict"], rows)
+            extra = []
+            if spread:
+                base_row = by[(case, base, gset)]
+                pairs = list(zip(r["spread"]["max_error"]["values"], base_row["spread"]["max_error"]["values"]))
+                extra = [_spread_cell(base_row), _spread_cell(r), f"{sum(a < b for a, b in pairs)}/{len(pairs)}"]
+            rows.append([what, case, gset, _f(ref, 4), _f(r["max_error"], 4), f"{change:+.0f} %", verdict, *extra])
+    head = ["trend", "case", "gain set", f"baseline max error {protocol.unit}", f"max error {protocol.unit}", "change", "verdict"]
+    if spread:
+        head += ["baseline over the --spread amplitudes", "over the --spread amplitudes", "holds at"]
+    return common.table(head, rows)
 
 
 def write_report(protocol: Protocol, results: list[dict], records: dict, out_dir: Path, meta: dict, mapper=map) -> list[Path]:
@@ -147,6 +170,9 @@ def write_report(protocol: Protocol, results: list[dict], records: dict, out_dir
         "`seed003_004.tracking_metrics`; the models and their derived parameters: docs/plant.md "
         "\"Seeds 003/004\"; the discussion: docs/validation.md \"Seeds 003/004\"."),
         "",
+        *([(f"--spread {meta['spread']}: every row also ran at {meta['spread']} amplitudes over ±5 % of its case's "
+            "(results.json `spread`); the stick-slip positioning errors move with such small changes, so a claim or trend "
+            "that holds at only some of them is not the controller's doing."), ""] if meta.get("spread") else []),
         "## The papers' claims beside softplc's numbers",
         "",
         *claims_table(protocol, results),

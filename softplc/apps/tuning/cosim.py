@@ -114,7 +114,9 @@ def _reset_task(task: TaskRuntime) -> None:
 @dataclass
 class Problem:
     """What one evaluation needs, picklable (it travels to the workers): the project, the tags the
-    search sets (`params`, each with its bounds), fixed tag values, the I/O tags and the trajectory."""
+    search sets (`params`, each with its bounds), fixed tag values, the I/O tags, the trajectory and
+    the scenarios (tag values laid over `fixed`, one run each: an evaluation's objective is their
+    mean)."""
 
     project: str
     params: list[tuple[str, float, float]]
@@ -127,13 +129,14 @@ class Problem:
     ref: np.ndarray | None  # r(t_k), k = 0..samples-1; None: the program makes its own reference
     objective: str
     plant: str | None = None
+    scenarios: list[dict[str, float]] = field(default_factory=lambda: [{}])
     key: str = field(default="", compare=False)
 
     def __post_init__(self):
         if not self.key:
             self.key = hashlib.sha256(pickle.dumps((self.project, self.params, self.fixed, self.reference, self.error, self.control,
                                                     self.period_ns, self.samples, None if self.ref is None else self.ref.tobytes(),
-                                                    self.objective, self.plant))).hexdigest()
+                                                    self.objective, self.plant, self.scenarios))).hexdigest()
 
 
 @dataclass
@@ -174,14 +177,16 @@ class CoSim:
         self.pristine = Pristine(self.ctl)
         self.params = [slot(self.ctl, name, "softplc: --params") for name, _, _ in problem.params]
         self.fixed = {slot(self.ctl, name, "softplc: --set"): v for name, v in problem.fixed.items()}
+        self.scenarios = [{slot(self.ctl, name, "softplc: --vary"): v for name, v in sc.items()} for sc in problem.scenarios]
         self.ref = slot(self.ctl, problem.reference, "softplc: --reference", ("REAL",))
         self.err = slot(self.ctl, problem.error, "softplc: --error", ("REAL",))
         self.u = slot(self.ctl, problem.control, "softplc: --control", ("REAL",))
 
-    def run(self, x) -> Response:
-        """Run the trajectory with the parameter vector `x` (in `problem.params`' order)."""
+    def run(self, x, scenario: int = 0) -> Response:
+        """Run the trajectory with the parameter vector `x` (in `problem.params`' order) in
+        scenario number `scenario`."""
         p, ctl = self.problem, self.ctl
-        values = {**self.fixed, **dict(zip(self.params, (float(v) for v in x)))}
+        values = {**self.fixed, **self.scenarios[scenario], **dict(zip(self.params, (float(v) for v in x)))}
         if p.ref is not None:
             values[self.ref] = float(p.ref[0])
         restart(ctl, self.pristine, values)
@@ -235,7 +240,17 @@ def objective_value(kind: str, r: Response, period_s: float) -> float:
     return value if math.isfinite(value) else PENALTY
 
 
+def scenario_values(problem: Problem, cosim: CoSim, x) -> list[float]:
+    """The objective of parameter vector `x` in each scenario."""
+    return [objective_value(problem.objective, cosim.run(x, i), problem.period_ns / 1e9) for i in range(len(problem.scenarios))]
+
+
+def mean_objective(values: list[float]) -> float:
+    """The scenarios' mean; PENALTY if any run failed (a gain set that fails anywhere is not robust)."""
+    return PENALTY if max(values) >= PENALTY else math.fsum(values) / len(values)
+
+
 def evaluate(problem: Problem, x) -> float:
     """The objective of parameter vector `x` (the function the search maps over its population)."""
-    return objective_value(problem.objective, cosim_for(problem).run(x), problem.period_ns / 1e9)
+    return mean_objective(scenario_values(problem, cosim_for(problem), x))
 

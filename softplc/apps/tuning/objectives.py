@@ -1,6 +1,7 @@
 """Objectives over a run's samples (e_k, u_k at t_k = k*T, k = 1..N), and parsing of the tuner's
-options: the search bounds (`--params TAG=LO:HI,...`), fixed values (`--set TAG=V,...`) and the
-trajectory (`--trajectory step:AMP | sine:AMP:FREQ_HZ | csv:FILE | project`).
+options: the search bounds (`--params TAG=LO:HI,...`), fixed values (`--set TAG=V,...`), the
+scenarios (`--vary TAG=V1,V2,...`, repeatable) and the trajectory (`--trajectory step:AMP |
+sine:AMP:FREQ_HZ | csv:FILE | project`).
 
 - paper: sum over k of (w1*|e_k| + w2*u_k^2)*T, w1 = 0.999, w2 = 0.001 (seed 003 eq 40, seed 004 eq 25;
   their printed y_in^2 is read as u^2: docs/tuning.md);
@@ -78,6 +79,23 @@ def parse_bounds(text: str) -> list[tuple[str, float, float]]:
 def parse_fixed(text: str | None) -> dict[str, float]:
     """`--set TAG=V,...` -> {tag: value}."""
     return {name: _number(value, "--set", f"{name}={value}") for name, value in _items(text, "--set", "TAG=VALUE")} if text else {}
+
+
+def parse_vary(items: list[str] | None) -> list[dict[str, float]]:
+    """`--vary TAG=V1,V2,...` (the option repeated for more tags) -> the scenarios, one {tag: value}
+    per combination (the product, the first option's values outermost); [{}] without any."""
+    axes: list[tuple[str, list[float]]] = []
+    for item in items or []:
+        name, eq, values = (part.strip() for part in item.partition("="))
+        if not eq or not name or not values or not all(v.strip() for v in values.split(",")):
+            raise SoftPLCError(f"softplc: --vary: '{item}' is not TAG=V1,V2,...")
+        if name.casefold() in {n.casefold() for n, _ in axes}:
+            raise SoftPLCError(f"softplc: --vary: '{name}' is given twice")
+        axes.append((name, [_number(v.strip(), "--vary", item) for v in values.split(",")]))
+    scenarios: list[dict[str, float]] = [{}]
+    for name, values in axes:
+        scenarios = [{**sc, name: v} for sc in scenarios for v in values]
+    return scenarios
 
 
 def trajectory(spec: str, period_s: float, samples: int) -> np.ndarray | None:

@@ -28,12 +28,15 @@ from softplc.apps.tuning.cosim import (
     build,
     control_period_ns,
     evaluate,
+    mean_objective,
     objective_value,
+    scenario_values,
 )
 from softplc.apps.tuning.objectives import (
     OBJECTIVES,
     parse_bounds,
     parse_fixed,
+    parse_vary,
     read_columns,
     trajectory,
 )
@@ -61,27 +64,36 @@ def _check_common(method: str, objective: str, seconds: float, popsize: int, gen
 
 def tune_problem(project: str, params: str, trajectory_spec: str, objective: str = "paper", *, seconds: float = 2.0,
                  reference: str = "Ref", error: str = "Err", control: str = "U", fixed: str | None = None,
-                 plant: str | None = None) -> CoSim:
+                 plant: str | None = None, vary: list[str] | None = None) -> CoSim:
     """The problem of a `softplc tune` command line, checked, on a built controller (this process's)."""
     bounds = parse_bounds(params)
+    given, scenarios = parse_fixed(fixed), parse_vary(vary)
+    for name in scenarios[0]:
+        other = "--params" if name.casefold() in {n.casefold() for n, _, _ in bounds} else \
+            "--set" if name.casefold() in {n.casefold() for n in given} else None
+        if other:
+            raise SoftPLCError(f"softplc: --vary: '{name}' is also in {other}: a tag is searched, fixed or varied, one of them")
     ctl = build(project, plant)
     period_ns = control_period_ns(ctl)
     samples = round(seconds * 1e9 / period_ns)
     if samples < 1:
         raise SoftPLCError(f"softplc: --for {seconds:g} is shorter than the control period {period_ns / 1e6:g} ms")
-    problem = Problem(str(Path(project).resolve()), bounds, parse_fixed(fixed), reference, error, control, period_ns, samples,
-                      trajectory(trajectory_spec, period_ns / 1e9, samples), objective, None if plant is None else str(Path(plant).resolve()))
+    problem = Problem(str(Path(project).resolve()), bounds, given, reference, error, control, period_ns, samples,
+                      trajectory(trajectory_spec, period_ns / 1e9, samples), objective, None if plant is None else str(Path(plant).resolve()),
+                      scenarios)
     return CoSim(problem, ctl)
 
 
 def run_tune(project: str, params: str, trajectory_spec: str, out: str | Path, *, objective: str = "paper", method: str = "de",
              seed: int = 0, executor: str | None = None, jobs: int | None = None, seconds: float = 2.0, reference: str = "Ref",
              error: str = "Err", control: str = "U", popsize: int = 30, generations: int = 50, fixed: str | None = None,
-             plant: str | None = None, progress: IO[str] | str | None = "stderr", command: str = "", report: bool = True) -> History:
-    """`softplc tune`: the search, then DIR/best.yaml, DIR/history.json and (`report`) DIR/report.md and its plots."""
+             plant: str | None = None, vary: list[str] | None = None, progress: IO[str] | str | None = "stderr",
+             command: str = "", report: bool = True) -> History:
+    """`softplc tune`: the search, then DIR/best.yaml, DIR/history.json and (`report`) DIR/report.md and its plots.
+    `vary`: --vary items; the objective is then the mean over their scenarios."""
     _check_common(method, objective, seconds, popsize, generations)
     cosim = tune_problem(project, params, trajectory_spec, objective, seconds=seconds, reference=reference, error=error,
-                         control=control, fixed=fixed, plant=plant)
+                         control=control, fixed=fixed, plant=plant, vary=vary)
     out = Path(out)
     make_out_dir(out)
     adopt(cosim)  # evaluations in this process, and in forked workers, start from this controller
@@ -92,9 +104,10 @@ def run_tune(project: str, params: str, trajectory_spec: str, out: str | Path, *
                           generations, seed, executor, jobs, progress)
     best = history.best
     x = [best["params"][n] for n in names]
-    response = cosim.run(x)
+    per_scenario = scenario_values(p, cosim, x)
+    response = cosim.run(x)  # the first scenario's run: the report's plot
     period_s = p.period_ns / 1e9
-    again = objective_value(objective, response, period_s)
+    again = mean_objective(per_scenario)
     if again != best["best"]:  # the simulations are deterministic: a difference is a bug, not noise
         raise SoftPLCError(f"softplc: tune: the best run gave {again!r} when run again, not {best['best']!r}")
     values = {n: (round(v) if s.type == "DINT" else v) for n, v, s in zip(names, x, cosim.params)}
@@ -113,12 +126,18 @@ def run_tune(project: str, params: str, trajectory_spec: str, out: str | Path, *
     notes = [(f"Trajectory `{trajectory_spec}` for {seconds:g} s, sampled every T = {period_s * 1e3:g} ms (the fastest periodic task's period). "
               f"Best run: max |{error}| {np.max(np.abs(e)):.6g}, max |{error}| over the last quarter {np.max(np.abs(e[3 * len(e) // 4:])):.6g}, "
               f"IAE {objective_value('iae', response, period_s):.6g}.")]
+    if len(p.scenarios) > 1:
+        notes.append(f"The objective is the mean over {len(p.scenarios)} scenarios (--vary); the best's in each: "
+                     + "; ".join(", ".join(f"{n} = {v:g}" for n, v in sc.items()) + f": {j:.6g}"
+                                 for sc, j in zip(p.scenarios, per_scenario))
+                     + ". The plot and the figures above are the first scenario's.")
     if best["best"] >= PENALTY:
         notes.append(f"Every run faulted or blew up (objective {PENALTY:g}, the penalty): {'; '.join(response.faults) or 'non-finite samples'}.")
     meta = {"title": f"softplc tune: {Path(project).name}", "command": command, "method": method, "objective": objective,
             "popsize": popsize, "generations": generations, "seed": seed, "project": Path(project).name,
             "trajectory": trajectory_spec, "seconds": seconds, "period_s": period_s,
-            "bounds": {n: [lo, hi] for n, lo, hi in p.params}, "fixed": p.fixed}
+            "bounds": {n: [lo, hi] for n, lo, hi in p.params}, "fixed": p.fixed,
+            **({"scenarios": p.scenarios} if len(p.scenarios) > 1 else {})}
     write_outputs(out, history, [f"softplc tune {Path(project).name}: apply with softplc run PROJECT.yaml --overlay best.yaml"],
                   meta, values, draw, "The best run's response", notes, report)
     return history

@@ -174,3 +174,37 @@ def test_plant_option_runs_the_cases_on_another_plant_file(tmp_path, capsys):
     assert main(["experiment", "seed003", "--out", str(tmp_path / "o"), "--plant", str(tmp_path / "missing.yaml")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--plant: file" in err[0] and "not found" in err[0]
+
+
+def test_spread_reruns_each_row_at_nearby_amplitudes_and_tuned_takes_a_file(tmp_path, capsys):
+    """--spread 3: each row also runs at 1.9, 2.0 and 2.1 mm (no traces); the 2.0 mm run is the
+    row's own simulation again, bit for bit. --tuned: the DE-PD row from another file."""
+    tuned = tmp_path / "robust.yaml"
+    tuned.write_text("de_positioning: {Kp: 2.5, Kd: 0.02}\n", encoding="utf-8")
+    out = tmp_path / "o"
+    assert main(["experiment", "seed003", "--out", str(out), "--cases", "positioning", "--controllers", "pd_ff",
+                 "--tuned", str(tuned), "--spread", "3", "--jobs", "2"]) == 0
+    assert "2 runs (and 6 --spread runs)" in capsys.readouterr().out
+    rows = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    assert [(r["gain_set"], r["tags"]["Kp"]) for r in rows] == [("hand", 3.0), ("de_positioning", 2.5)]
+    for r in rows:
+        sp = r["spread"]
+        assert sp["amplitudes"] == [1.9, 2.0, 2.1]
+        for metric in ("max_error", "objective_paper"):
+            values = sp[metric]["values"]
+            assert values[1] == r[metric] and len(set(values)) == 3
+            assert (sp[metric]["min"], sp[metric]["median"], sp[metric]["max"]) == tuple(sorted(values))
+    assert sorted(p.name for p in (out / "traces").iterdir()) == ["positioning_pd_ff_de_positioning.csv",
+                                                                  "positioning_pd_ff_hand.csv"]
+    report = (out / "report.md").read_text(encoding="utf-8")
+    assert "--spread 3: every row also ran at 3 amplitudes" in report and "| within 2x at |" in report
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--spread", "1"], "--spread: 1 is not from 2 to 101"),
+    (["--tuned", "missing.yaml"], "--tuned: file 'missing.yaml' not found"),
+])
+def test_bad_spread_or_tuned_exits_2_with_one_line(tmp_path, capsys, argv, needle):
+    assert main(["experiment", "seed003", "--out", str(tmp_path / "o"), *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0]

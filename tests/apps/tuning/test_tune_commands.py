@@ -14,12 +14,13 @@ import pytest
 
 from softplc.apps.cli import main
 from softplc.apps.tuning import ga
-from softplc.apps.tuning.cosim import CoSim, Problem, objective_value
+from softplc.apps.tuning.cosim import CoSim, Problem, evaluate, objective_value
 from softplc.apps.tuning.objectives import (
     PENALTY,
     objective,
     parse_bounds,
     parse_fixed,
+    parse_vary,
     trajectory,
 )
 from softplc.apps.tuning.tune import run_identify_friction, run_tune
@@ -78,6 +79,12 @@ def test_bounds_fixed_and_trajectories_parse():
     assert trajectory("sine:2:0.5", 0.5, 3) == pytest.approx([0.0, 2.0, 0.0], abs=1e-12)
 
 
+def test_vary_is_the_product_of_its_options():
+    assert parse_vary(None) == [{}]
+    assert parse_vary(["RefAmp=19, 20,21"]) == [{"RefAmp": 19.0}, {"RefAmp": 20.0}, {"RefAmp": 21.0}]
+    assert parse_vary(["A=1,2", "B=3,4"]) == [{"A": 1, "B": 3}, {"A": 1, "B": 4}, {"A": 2, "B": 3}, {"A": 2, "B": 4}]
+
+
 def test_csv_trajectory_interpolates_and_locates_a_bad_row(tmp_path):
     good = tmp_path / "ref.csv"
     good.write_text("t,ref\n0,0\n1,10\n")
@@ -109,6 +116,17 @@ def test_bad_params_are_one_line_errors(loop, capsys, tmp_path, params, needle):
 ])
 def test_bad_options_are_one_line_errors(loop, capsys, tmp_path, extra, needle):
     one_line_error(capsys, ["tune", str(loop), "--params", "Kp=0:1", "--out", str(tmp_path / "o"), *extra], needle)
+
+
+@pytest.mark.parametrize("vary, needle", [
+    (["Ref"], "--vary: 'Ref' is not TAG=V1,V2,..."), (["Ref=1,,2"], "'Ref=1,,2' is not TAG=V1,V2"),
+    (["Ref=1,x"], "'x' is not a number"), (["Ref=1,2", "ref=3"], "'ref' is given twice"),
+    (["Nope=1,2"], "undefined tag 'Nope'"), (["Flag=0,1"], "--vary: 'Flag' is a BOOL"),
+    (["Kp=1,2"], "'Kp' is also in --params"), (["Kd=1,2"], "'Kd' is also in --set"),
+])
+def test_bad_vary_is_a_one_line_error(loop, capsys, tmp_path, vary, needle):
+    argv = ["tune", str(loop), "--params", "Kp=0:1", "--trajectory", "project", "--set", "Kd=0.1", "--out", str(tmp_path / "o")]
+    one_line_error(capsys, argv + [a for v in vary for a in ("--vary", v)], needle)
 
 
 def test_a_project_without_a_periodic_task_is_refused(tmp_path, capsys, project_file):
@@ -186,6 +204,26 @@ def test_same_seed_same_history_with_one_or_two_workers(loop, tmp_path, method):
     if method == "de":
         assert {"convergence.png", "best_run.png", "report.md"} <= {p.name for p in (tmp_path / "a").iterdir()}
         assert "![convergence](convergence.png)" in (tmp_path / "a" / "report.md").read_text()
+
+
+def test_vary_minimises_the_mean_over_its_scenarios(loop, tmp_path, capsys):
+    """Each candidate runs once per scenario; its objective is their mean, the best is checked by
+    running it again, and the report and the command line say so."""
+    out = tmp_path / "robust"
+    assert main(["tune", str(loop), "--params", "Kp=0:5", "--trajectory", "project", "--objective", "iae", "--for", "0.3",
+                 "--popsize", "5", "--generations", "2", "--jobs", "1", "--vary", "Ref=0.5,2", "--vary", "Kd=0.1,0.3",
+                 "--out", str(out)]) == 0
+    doc = json.loads((out / "history.json").read_text())
+    best = min(g["best"] for g in doc["per_generation"])
+    kp = next(g["params"]["Kp"] for g in doc["per_generation"] if g["best"] == best)
+    single = [evaluate(Problem(str(loop), [("Kp", 0.0, 5.0)], {"Ref": ref, "Kd": kd}, "Ref", "Err", "U", 10_000_000, 30,
+                               None, "iae"), [kp]) for ref in (0.5, 2.0) for kd in (0.1, 0.3)]
+    assert best == pytest.approx(sum(single) / 4, rel=1e-12) and len(set(single)) == 4
+    assert doc["evaluations"] == 15  # candidates, not runs: 4 runs each
+    assert doc["scenarios"] == [{"Ref": 0.5, "Kd": 0.1}, {"Ref": 0.5, "Kd": 0.3}, {"Ref": 2.0, "Kd": 0.1}, {"Ref": 2.0, "Kd": 0.3}]
+    report = (out / "report.md").read_text()
+    assert "--vary Ref=0.5,2 --vary Kd=0.1,0.3" in report and "mean over 4 scenarios" in report
+    assert "Ref = 2, Kd = 0.3: " in report
 
 
 def test_de_has_exactly_popsize_individuals(loop, tmp_path):
