@@ -71,11 +71,17 @@ def dump(ctl) -> dict:
     }
 
 
+#: dump() of each shipped example that loads, from the load that selects it for SHIPPED (a load
+#: is ~0.2-0.5 s; the round-trip test compares with this one instead of loading it once more)
+ORIGINAL_DUMPS: dict[Path, dict] = {}
+
+
 def _loadable(path: Path) -> bool:
     try:
-        softplc.load(path)
+        ctl = softplc.load(path)
     except SourceErrors:
         return False
+    ORIGINAL_DUMPS[path] = dump(ctl)
     return True
 
 
@@ -85,14 +91,14 @@ SHIPPED = [p for p in EXAMPLES if _loadable(p)]
 @pytest.mark.parametrize("project", SHIPPED, ids=lambda p: p.relative_to(ROOT).as_posix())
 def test_shipped_example_round_trips(project: Path, tmp_path: Path) -> None:
     """import(export(p)) is p: loaded from the L5X and from the YAML imported from it."""
-    original = softplc.load(project)
+    original = ORIGINAL_DUMPS[project]  # dump(softplc.load(project))
     (tmp_path / "sub").mkdir()  # another folder than the project's: the plant file's name is rewritten
     l5x = export_project(project, tmp_path / "sub" / "p.L5X")
     from_l5x = softplc.load(l5x)
     assert not from_l5x.unsupported
-    assert dump(from_l5x) == dump(original)
+    assert dump(from_l5x) == original
     yaml_back = import_l5x(l5x, tmp_path / "back.yaml")
-    assert dump(softplc.load(yaml_back)) == dump(original)
+    assert dump(softplc.load(yaml_back)) == original
 
 
 def _motion_trace(project: Path, seconds: float) -> np.ndarray:
