@@ -312,13 +312,16 @@ SIM8_AXIS = {"coarse_update_us": 200, "output_filter": "euler", "dac_bits": 0, "
 COMPARED = ("x", "dx", "x_com", "dx_com", "P1", "P2", "V_com")  # SIM8's x_PLC is a 3 ms PLC copy, its Q the previous step's
 
 
-def _sim8_table(sim8, plant_params):
+@pytest.fixture(scope="module")
+def sim8_table(sim8, plant_params):
+    """SIM8's own PI ramp (pure Python, ~2 s): the reference of both tests below, computed once
+    (deterministic; the tests only read it)."""
     base = sim8.simulate("pid", "ramp", 10.0, params=plant_params)  # t_max = 7/10 + 1.8 = 2.5 s
     return {c: np.asarray(base[c]) for c in ("t",) + COMPARED}
 
 
 @pytest.mark.slow  # the SIM8 port side by side (system test)
-def test_sim8_pi_ramp_same_instants(sim8, plant_params, control):
+def test_sim8_pi_ramp_same_instants(sim8_table, plant_params, control):
     """The axis configured as SIM8's M02AE (coarse = servo = 200 µs, SIM8's Euler output filter,
     ideal DAC, no report delay, the 4.6 in short-stroke stop, Table 10 gains), servo on and the
     ramp started at t = 0 exactly as SIM8 does.
@@ -331,7 +334,7 @@ def test_sim8_pi_ramp_same_instants(sim8, plant_params, control):
     still sit far below what a modelling difference makes: one stick/slip decision taken a step
     apart moves x by ~1e-4 in and the output by a DAC-sized 1e-3 V.
     """
-    ref = _sim8_table(sim8, plant_params)
+    ref = sim8_table
     cfg = AxisConfig("Axis1", **SIM8_AXIS)
     ax = ServoAxis(cfg, plant_params)
     tr = run_axis(ax, control, 2.5, actions=[(0.0, lambda a, mc, t_us: a.execute_mtrj(mc, 0.0, "RAMP", 10.0, 1))])
@@ -345,7 +348,7 @@ def test_sim8_pi_ramp_same_instants(sim8, plant_params, control):
 
 
 @pytest.mark.slow  # the SIM8 port side by side (system test)
-def test_sim8_pi_ramp_through_the_controller(sim8, plant_params, motion_plc):
+def test_sim8_pi_ramp_through_the_controller(sim8_table, motion_plc):
     """The same loop run by ladder: MSO and MTRJ in the first scan.  The ramp now starts at the
     MTRJ's emulated instant t0 = the MSO's cost (100 µs), half a servo period off SIM8's start,
     so the softplc run is compared at t + t0 (sampled every 50 µs).  The residual difference is
@@ -354,7 +357,7 @@ def test_sim8_pi_ramp_through_the_controller(sim8, plant_params, motion_plc):
     Measured: |dx| <= 4e-4 in, RMS 1e-4 in; tracking-error RMS equal to 0.2 %.  The bounds are
     the command's own phase difference (1e-3 in) for x, and 1 % for the RMS error.
     """
-    ref = _sim8_table(sim8, plant_params)
+    ref = sim8_table
     ctl = motion_plc(["MSO(Axis1,S)MTRJ(Axis1,R,RAMP,10.0,1);"], {"S": MI, "R": MI}, axis={**SIM8_AXIS, "sample_period_us": 50})
     t0_us = next(s.cost.true_us for s in ctl.sites if s.mnemonic == "MSO")
     ax = ctl.module("M02AE").axis("Axis1")
