@@ -55,11 +55,13 @@ def installed(tmp_path_factory) -> tuple[Path, Path]:
     _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(src)], root)
     wheel = next(dist.glob("softplc-*.whl"))
     env_dir = root / "venv"
-    venv.EnvBuilder(with_pip=True).create(env_dir)
+    # no pip of its own (ensurepip takes ~7 s): this interpreter's pip installs the wheel into the
+    # venv (`pip --python`, pip >= 22.3), the same install as the venv's own pip would make
+    venv.EnvBuilder(with_pip=False).create(env_dir)
     bin_dir = env_dir / ("Scripts" if sys.platform == "win32" else "bin")
     target = Path(subprocess.check_output([bin_dir / "python", "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], text=True).strip())
     (target / "softplc-test-dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n", encoding="utf-8")
-    _run([bin_dir / "python", "-m", "pip", "install", "--no-deps", "-q", str(wheel)], root)
+    _run([sys.executable, "-m", "pip", "--python", str(bin_dir / "python"), "install", "--no-deps", "-q", str(wheel)], root)
     work = root / "work"
     work.mkdir()
     return bin_dir, work
