@@ -1,7 +1,8 @@
 """The parsed form of a rung: instructions, branches and operand expressions.
 
 Positions (`col`) are 0-based character offsets into the rung text; the project loader turns them
-into file/line/column locations.
+into file/line/column locations. The nodes are frozen (and their lists never changed): the parser
+hands the same tree to every load of the same rung text.
 """
 
 from __future__ import annotations
@@ -9,29 +10,29 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 
-@dataclass
+@dataclass(frozen=True)
 class Node:
     col: int  # offset of the node's first character in the rung text
     text: str  # the node's source text, for messages
 
 
-@dataclass
+@dataclass(frozen=True)
 class Num(Node):
     value: int | float
     is_real: bool
 
 
-@dataclass
+@dataclass(frozen=True)
 class Member:
     name: str
 
 
-@dataclass
+@dataclass(frozen=True)
 class Index:
     exprs: list["Expr"]
 
 
-@dataclass
+@dataclass(frozen=True)
 class Bit:
     number: int
 
@@ -39,37 +40,37 @@ class Bit:
 Selector = Member | Index | Bit
 
 
-@dataclass
+@dataclass(frozen=True)
 class TagRef(Node):
     base: str  # "Count", "S:FS", "Local:1:I"
     selectors: list[Selector] = field(default_factory=list)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Func(Node):
     name: str  # upper case
     args: list["Expr"]
 
 
-@dataclass
+@dataclass(frozen=True)
 class BinOp(Node):
     op: str  # canonical: + - * / MOD ** = <> < <= > >= AND OR XOR
     left: "Expr"
     right: "Expr"
 
 
-@dataclass
+@dataclass(frozen=True)
 class UnOp(Node):
     op: str  # "-", "+" or "NOT"
     operand: "Expr"
 
 
-@dataclass
+@dataclass(frozen=True)
 class Placeholder(Node):
     """A `?` operand: take the value from the tag (timer/counter PRE and ACC)."""
 
 
-@dataclass
+@dataclass(frozen=True)
 class Phrase(Node):
     """A multi-word keyword operand (`Units per sec`): only enumerated operands accept it."""
 
@@ -78,13 +79,13 @@ Expr = Num | TagRef | Func | BinOp | UnOp
 Operand = Expr | Placeholder | Phrase
 
 
-@dataclass
+@dataclass(frozen=True)
 class Instr(Node):
     mnemonic: str  # as written, upper case
     operands: list[Operand]
 
 
-@dataclass
+@dataclass(frozen=True)
 class Branch(Node):
     legs: list[list["Element"]]
 
@@ -92,7 +93,7 @@ class Branch(Node):
 Element = Instr | Branch
 
 
-@dataclass
+@dataclass(frozen=True)
 class Rung:
     text: str
     elements: list[Element]

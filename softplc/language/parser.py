@@ -224,8 +224,11 @@ def _parse(text: str, start: str):
         raise RungSyntaxError(f"syntax error: {exc}", 0) from None
 
 
+@lru_cache(maxsize=16384)
 def parse_rung(text: str) -> ast.Rung:
-    """Parse one neutral-text rung (`XIC(a)OTE(b);`)."""
+    """Parse one neutral-text rung (`XIC(a)OTE(b);`). The AST is immutable, so the same text gives
+    the same object: a project loaded again, or built once per run of an experiment, parses each
+    rung once per process (an expression-heavy rung takes ~5 ms to parse)."""
     rung = _parse(text, "rung")
     assert isinstance(rung, ast.Rung)
     return rung
