@@ -46,6 +46,7 @@ from softplc.apps.tagrefs import resolve_ref
 from softplc.compile.compiler import CompileOptions
 from softplc.core.errors import SoftPLCError
 from softplc.core.links import EXIT_LINK, LinkError
+from softplc.core.resources import is_file, shipped
 from softplc.project.controller import Controller, load
 from softplc.scan.realtime import check_priority, realtime_thread
 
@@ -418,14 +419,23 @@ def _one_line_error(parser, name: str):
     return lambda message: parser.exit(2, f"{name}: {message} ({name} --help lists the options)\n")
 
 
+def _given_or_shipped(path: str | None, option: str) -> str | None:
+    """An option's file: the path as given, else the shipped file of that name (`examples/...`,
+    `plant/...`: found from any folder, from a wheel too); a one-line error if neither is a file."""
+    if path is None or is_file(Path(path)):
+        return path
+    if not Path(path).is_absolute() and is_file(shipped(path)):
+        return str(shipped(path))
+    raise SoftPLCError(f"softplc: {option}: file '{path}' not found")
+
+
 def cmd_experiment_seed003_004(args) -> int:
     from softplc.apps.experiments.seed003_004 import run_suite
 
     wall0 = time.perf_counter()
-    if args.tuned is not None and not Path(args.tuned).is_file():
-        raise SoftPLCError(f"softplc: --tuned: file '{args.tuned}' not found")
     command = _command(f"softplc experiment {args.seed}", args,
                        ("out", "cases", "controllers", "gain_sets", "tuned", "spread", "plant", "jobs", "executor"))
+    args.tuned, args.plant = _given_or_shipped(args.tuned, "--tuned"), _given_or_shipped(args.plant, "--plant")
     rows = run_suite(args.seed, args.out, cases=args.cases, controllers=args.controllers, gain_sets=args.gain_sets,
                      plant=args.plant, jobs=args.jobs, command=command, executor=args.executor, tuned=args.tuned,
                      spread=args.spread)

@@ -208,3 +208,16 @@ def test_bad_spread_or_tuned_exits_2_with_one_line(tmp_path, capsys, argv, needl
     assert main(["experiment", "seed003", "--out", str(tmp_path / "o"), *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0]
+
+
+def test_tuned_and_plant_find_the_shipped_files_from_any_folder(tmp_path, monkeypatch):
+    from softplc.apps.cli import _given_or_shipped
+    from softplc.core.resources import shipped
+
+    monkeypatch.chdir(tmp_path)
+    assert _given_or_shipped("examples/seed004_tuned_gains.yaml", "--tuned") == str(shipped("examples/seed004_tuned_gains.yaml"))
+    assert _given_or_shipped("plant/seed003_finger_catalogue.yaml", "--plant") == str(shipped("plant/seed003_finger_catalogue.yaml"))
+    (tmp_path / "examples").mkdir()
+    (tmp_path / "examples" / "seed004_tuned_gains.yaml").write_text("de_sine: {Kp: 0.01}\n", encoding="utf-8")
+    assert _given_or_shipped("examples/seed004_tuned_gains.yaml", "--tuned") == "examples/seed004_tuned_gains.yaml"  # the user's first
+    assert _given_or_shipped(None, "--tuned") is None
