@@ -72,6 +72,19 @@ def test_the_executor_option_gives_the_same_bytes(finger_tuned):
     assert "DE-PD" in (d / "cli" / "report.md").read_text(encoding="utf-8")
 
 
+@pytest.mark.parametrize("seed", ["seed003", "seed004"])
+def test_the_robust_sets_load_as_tuned_sets_of_positioning_cases(seed):
+    """examples/seedNNN_robust_gains.yaml (docs/make_seed003_004_tuning.py --robust): what
+    `softplc experiment seedNNN --tuned` takes, for the positioning cases, every tag a number."""
+    protocol = PROTOCOLS[seed]
+    path = shipped(f"examples/{seed}_robust_gains.yaml")
+    sets = s34.load_gain_sets(path, str(shipped(protocol.project)))
+    s34.check_tuned(protocol, sets, path)
+    assert sets and all("positioning" in name for name in sets)
+    assert all(set(values) == {"Kp", "Kd", "Fs", "Fc", "Vs", "Sigma"} for values in sets.values())
+    assert "--vary RefAmp=" in path.read_text(encoding="utf-8")  # its header quotes the robust searches
+
+
 def test_a_tuned_set_must_name_a_method_and_case(tmp_path, capsys):
     bad = tmp_path / "tuned.yaml"
     bad.write_text("de_spiral: {Kp: 1.0}\n", encoding="utf-8")
