@@ -42,7 +42,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from softplc.apps.experiments.seed003_004 import run_suite
-from softplc.apps.experiments.seed003_004_protocol import KG_PER_LB_S2_IN
+from softplc.apps.experiments.seed003_004_protocol import KG_PER_LB_S2_IN, SEED003
 
 # seed 004 Table 3 (names read alphabetically, docs/plant.md), SI
 A_P, D_F, J, M_P, V0 = 3.4636e-4, 0.014, 1.678e-3, 2.1, 1.6767e-5
@@ -118,7 +118,7 @@ def rows_on(work: Path, seed: str, name: str, sections: dict, jobs: int, **kw) -
 def finger_compensators(work: Path, jobs: int) -> dict[str, dict[str, float]]:
     """Part 4: the finger's max steady positioning error (mm) of each FINGER_COMPENSATORS row over
     the noise seeds: median, min, max. A row without tags is the controller's `hand` set."""
-    hand = {"Kp": 3.0, "Kd": 0.01, "GainExt": 1.0, "GainRet": 1.0, "UExt": 0.0543, "URet": 0.05}
+    hand = SEED003.gain_sets["hand"]
     set_of = {name: f"c{i}" if tags else "hand" for i, (name, (_c, tags)) in enumerate(FINGER_COMPENSATORS.items())}
     by_controller: dict[str, dict[str, dict]] = {}
     for name, (controller, tags) in FINGER_COMPENSATORS.items():

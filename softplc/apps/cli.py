@@ -289,7 +289,7 @@ def cmd_profile(args) -> int:
 def _say_experiment(rows: list, out: str, wall0: float) -> int:
     """An experiment's last line: its runs, wall time and files; exit status 0."""
     out = Path(out)
-    spread = sum(len(r["spread"]["amplitudes"]) for r in rows if isinstance(r, dict) and "spread" in r)
+    spread = sum(len(r["spread"]["amplitudes"]) for r in rows if "spread" in r)
     runs = f"{len(rows)} runs" + (f" (and {spread} --spread runs)" if spread else "")
     print(f"{runs} in {time.perf_counter() - wall0:.1f} s wall: wrote {out / 'results.json'}, {out / 'traces'}/ and {out / 'report.md'}")
     return 0

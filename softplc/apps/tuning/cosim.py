@@ -240,9 +240,9 @@ def objective_value(kind: str, r: Response, period_s: float) -> float:
     return value if math.isfinite(value) else PENALTY
 
 
-def scenario_values(problem: Problem, cosim: CoSim, x) -> list[float]:
-    """The objective of parameter vector `x` in each scenario."""
-    return [objective_value(problem.objective, cosim.run(x, i), problem.period_ns / 1e9) for i in range(len(problem.scenarios))]
+def scenario_runs(cosim: CoSim, x) -> list[Response]:
+    """The runs of parameter vector `x`, one per scenario of the problem."""
+    return [cosim.run(x, i) for i in range(len(cosim.problem.scenarios))]
 
 
 def mean_objective(values: list[float]) -> float:
@@ -252,5 +252,6 @@ def mean_objective(values: list[float]) -> float:
 
 def evaluate(problem: Problem, x) -> float:
     """The objective of parameter vector `x` (the function the search maps over its population)."""
-    return mean_objective(scenario_values(problem, cosim_for(problem), x))
+    period_s = problem.period_ns / 1e9
+    return mean_objective([objective_value(problem.objective, r, period_s) for r in scenario_runs(cosim_for(problem), x)])
 

@@ -30,7 +30,7 @@ from softplc.apps.tuning.cosim import (
     evaluate,
     mean_objective,
     objective_value,
-    scenario_values,
+    scenario_runs,
 )
 from softplc.apps.tuning.objectives import (
     OBJECTIVES,
@@ -104,9 +104,10 @@ def run_tune(project: str, params: str, trajectory_spec: str, out: str | Path, *
                           generations, seed, executor, jobs, progress)
     best = history.best
     x = [best["params"][n] for n in names]
-    per_scenario = scenario_values(p, cosim, x)
-    response = cosim.run(x)  # the first scenario's run: the report's plot
+    runs = scenario_runs(cosim, x)
+    response = runs[0]  # the first scenario's run: the report's plot
     period_s = p.period_ns / 1e9
+    per_scenario = [objective_value(objective, r, period_s) for r in runs]
     again = mean_objective(per_scenario)
     if again != best["best"]:  # the simulations are deterministic: a difference is a bug, not noise
         raise SoftPLCError(f"softplc: tune: the best run gave {again!r} when run again, not {best['best']!r}")
